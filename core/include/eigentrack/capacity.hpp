@@ -1,0 +1,41 @@
+#pragma once
+// Every compile-time capacity of eigentrack lives here, so that the memory a
+// build needs can be read off one page. Data entering the core is checked
+// against these limits where it enters; nothing is truncated silently.
+
+#include <cstddef>
+
+namespace eigentrack {
+
+// Skeleton (BVH hierarchy). End sites are stored with their joint, not as joints.
+inline constexpr int kMaxJoints = 64;
+inline constexpr int kMaxJointNameLength = 48;  // including the terminating NUL
+inline constexpr int kMaxChannelsPerJoint = 6;
+inline constexpr int kMaxChannels = kMaxJoints * kMaxChannelsPerJoint;
+
+// Pose parameters: 3 root translation + 3 per free rotating joint (root included).
+inline constexpr int kMaxPoseParams = 96;
+// Longest kinematic chain from the pose root to a leaf, in joints.
+inline constexpr int kMaxChainLength = 16;
+
+// Body volume.
+inline constexpr int kMaxCapsules = 48;
+
+// Tracking.
+inline constexpr int kMaxFeaturePoints = 1536;
+inline constexpr int kMaxPyramidLevels = 4;
+inline constexpr int kMaxImageWidth = 640;
+inline constexpr int kMaxImageHeight = 480;
+inline constexpr std::size_t kMaxImagePixels =
+    static_cast<std::size_t>(kMaxImageWidth) * kMaxImageHeight;
+
+// Text input: longest line accepted by the BVH and JSON readers, and the
+// largest JSON document (camera.json, shape.json, configuration files).
+inline constexpr int kMaxLineLength = 16384;
+inline constexpr int kMaxJsonBytes = 64 * 1024;
+inline constexpr int kMaxJsonTokens = 2048;
+
+// Human-readable error messages carried by Status.
+inline constexpr int kMaxStatusMessage = 256;
+
+}  // namespace eigentrack

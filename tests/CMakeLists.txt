@@ -1,0 +1,38 @@
+# One GoogleTest executable per *_test.cpp file; each registered with ctest.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(EIGENTRACK_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Folder holding the shared motion-capture data (../shared/data)")
+
+add_library(eigentrack_testsupport STATIC support/test_data.cpp)
+target_include_directories(eigentrack_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(eigentrack_testsupport PRIVATE EIGENTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+file(GLOB EIGENTRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src ${EIGENTRACK_TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE eigentrack_core eigentrack_testsupport GTest::gtest GTest::gtest_main)
+  if(TARGET eigentrack_host)
+    target_link_libraries(${name} PRIVATE eigentrack_host)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "EIGENTRACK_DATA=${PROJECT_SOURCE_DIR}/data;EIGENTRACK_SHARED_DATA=${EIGENTRACK_SHARED_DATA}")
+endforeach()
+
+# Benchmarks: one Google Benchmark executable per benchmarks/*_bench.cpp.
+# They are not tests (timing never fails a test); run them from the build
+# tree, e.g. `./tests/tracker_bench`.
+if(EIGENTRACK_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB EIGENTRACK_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/*_bench.cpp)
+  foreach(src ${EIGENTRACK_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE eigentrack_core eigentrack_testsupport benchmark::benchmark)
+    if(TARGET eigentrack_host)
+      target_link_libraries(${name} PRIVATE eigentrack_host)
+    endif()
+  endforeach()
+endif()
