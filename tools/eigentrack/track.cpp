@@ -1,7 +1,205 @@
-// Placeholder until the track subcommand lands (being written now).
+// eigentrack track: runs the gradient tracker on recorded frames.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
 #include "commands.hpp"
+#include "eigentrack/bvh.hpp"
+#include "eigentrack/camera.hpp"
+#include "eigentrack/gradient_tracker.hpp"
 #include "eigentrack/host/cli.hpp"
+#include "eigentrack/host/joint_limits_io.hpp"
+#include "eigentrack/host/motion.hpp"
+#include "eigentrack/shape.hpp"
+#include "eigentrack/y4m.hpp"
 
 namespace eigentrack::cli {
-int track(int, char **) { return host::fail("track", "not built yet"); }
+
+namespace {
+
+// The tracker and the frame buffer are megabytes: keep them off the stack.
+struct TrackingSession {
+    GradientTracker tracker;
+    ImageBuffer<std::uint8_t, kMaxImagePixels> frame;
+    Y4mReader video;
+};
+
+void check(const Status &status, const std::string &context = "")
+{
+    if (!status.isOk()) throw std::runtime_error(context.empty() ? status.message() : context + ": " + status.message());
+}
+
+TrackerConfig configFromCommandLine(const host::CommandLine &cl)
+{
+    const std::string preset = cl.get("config");
+    TrackerConfig config;
+    if (preset == "paper") config = TrackerConfig::paper();
+    else if (preset != "default") throw std::runtime_error("--config must be 'default' or 'paper', got '" + preset + "'");
+    if (cl.flagSet("no-texture")) config.useTexture = false;
+    if (cl.flagSet("no-silhouette")) config.useSilhouette = false;
+    if (cl.flagSet("no-motion-prior")) config.useMotionPrior = false;
+    if (cl.flagSet("no-joint-limits")) config.useJointLimits = false;
+    if (cl.flagSet("no-temporal")) config.useTemporal = false;
+    if (cl.has("features")) config.maxFeatures = cl.getInt("features");
+    if (cl.has("levels")) config.levels = cl.getInt("levels");
+    return config;
+}
+
+std::string jsonLine(const TrackResult &r, double ms)
+{
+    char buf[512];
+    std::snprintf(buf, sizeof(buf),
+                  "{\"frame\":%d,\"features\":%d,\"contour_points\":%d,\"iterations\":%d,\"silhouette_iou\":%.4f,"
+                  "\"residual_grey\":%.3f,\"lost\":%s,\"recovered\":%s,\"ms\":%.3f}",
+                  r.frame, r.features, r.contourPoints, r.iterations, r.silhouetteOverlap, r.residualGrey,
+                  r.lost ? "true" : "false", r.recovered ? "true" : "false", ms);
+    return buf;
+}
+
+int run(const host::CommandLine &cl)
+{
+    std::string video = cl.get("video"), cameraPath = cl.get("camera"), skeletonPath = cl.get("skeleton"),
+                shapePath = cl.get("shape");
+    if (cl.has("sequence")) {
+        const std::string dir = cl.get("sequence");
+        if (video.empty()) video = dir + "/video.y4m";
+        if (cameraPath.empty()) cameraPath = dir + "/camera.json";
+        if (skeletonPath.empty()) skeletonPath = dir + "/truth.bvh";
+        if (shapePath.empty() && std::filesystem::exists(dir + "/shape.json")) shapePath = dir + "/shape.json";
+    }
+    if (video.empty() || cameraPath.empty() || skeletonPath.empty())
+        throw std::runtime_error("give --sequence DIR, or --video, --camera and --skeleton");
+    if (!cl.has("out")) throw std::runtime_error("--out tracked.bvh is required");
+    if (cl.has("basis"))
+        throw std::runtime_error("--basis: posture eigenbasis files are not supported by this build yet");
+
+    const host::Motion skeletonMotion = host::loadMotion(skeletonPath);
+    const Skeleton &skeleton = skeletonMotion.skeleton;
+    const int initFrame = cl.getInt("init-frame");
+    if (initFrame < 0 || initFrame >= skeletonMotion.frameCount())
+        throw std::runtime_error(skeletonPath + ": --init-frame " + std::to_string(initFrame) + " but the MOTION has " +
+                                 std::to_string(skeletonMotion.frameCount()) + " frames");
+    Expected<Camera> camera = loadCamera(cameraPath.c_str());
+    check(camera.status());
+    BodyShape shape;
+    if (!shapePath.empty()) {
+        Expected<BodyShape> loaded = loadShape(shapePath.c_str(), skeleton);
+        check(loaded.status());
+        shape = *loaded;
+    } else {
+        shape = defaultShape(skeleton);
+    }
+
+    bool fixed[kMaxJoints];
+    defaultFixedJoints(skeleton, fixed);
+    if (cl.has("fixed")) check(markFixedJoints(skeleton, cl.get("fixed").c_str(), fixed), "--fixed");
+    Expected<ParameterLayout> layout = ParameterLayout::create(skeleton, fixed);
+    check(layout.status(), skeletonPath);
+
+    JointLimits limits;
+    const bool haveLimits = cl.has("limits-from");
+    if (haveLimits) limits = host::learnJointLimits(skeleton, cl.getAll("limits-from"), cl.getDouble("limit-margin-deg") * M_PI / 180);
+
+    auto session = std::make_unique<TrackingSession>();
+    check(session->video.open(video.c_str()));
+    if (session->video.width() != camera->width || session->video.height() != camera->height)
+        throw std::runtime_error(video + ": frames of " + std::to_string(session->video.width()) + "x" +
+                                 std::to_string(session->video.height()) + " but " + cameraPath + " says " +
+                                 std::to_string(camera->width) + "x" + std::to_string(camera->height));
+    const TrackerConfig config = configFromCommandLine(cl);
+    check(session->tracker.configure(skeleton, shape, *layout, *camera, config, haveLimits ? &limits : nullptr));
+
+    const std::string outPath = cl.get("out");
+    BvhWriter writer;
+    const double fps = session->video.frameRate();
+    check(writer.open(outPath.c_str(), skeleton, 1.0 / fps));
+    std::FILE *log = nullptr;
+    if (cl.has("log")) {
+        log = std::fopen(cl.get("log").c_str(), "w");
+        if (!log) throw std::runtime_error(cl.get("log") + ": cannot open for writing");
+    }
+
+    Pose pose;
+    const std::vector<double> &init = skeletonMotion.frames[initFrame];
+    poseFromChannels(skeleton, init.data(), pose);
+    std::vector<double> channels(init), reference(init);
+
+    const int total = session->video.frameCount();
+    const int maxFrames = cl.has("max-frames") ? cl.getInt("max-frames") : (1 << 30);
+    std::vector<double> times;
+    const bool quiet = cl.flagSet("quiet");
+    int lostFrames = 0;
+    for (int f = 0; f < maxFrames; ++f) {
+        Status st = session->video.readFrame(session->frame);
+        if (isEndOfStream(st)) break;
+        check(st);
+        TrackResult result;
+        const auto t0 = std::chrono::steady_clock::now();
+        if (f == 0) check(session->tracker.initialize(session->frame.view(), pose), video + ": frame 0");
+        else check(session->tracker.track(session->frame.view(), result), video + ": frame " + std::to_string(f));
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        if (f > 0) times.push_back(ms);
+        lostFrames += result.lost;
+        channelsFromPose(skeleton, session->tracker.pose(), reference.data(), channels.data());
+        reference = channels;
+        check(writer.writeFrame(channels.data()));
+        if (log) {
+            result.frame = f;
+            std::fprintf(log, "%s\n", jsonLine(result, ms).c_str());
+        }
+        if (!quiet && (f % 30 == 0 || f + 1 == total))
+            std::fprintf(stderr, "\rtrack: frame %d/%d", f + 1, total), std::fflush(stderr);
+    }
+    if (!quiet) std::fprintf(stderr, "\n");
+    check(writer.close());
+    if (log) std::fclose(log);
+    if (!times.empty()) {
+        std::sort(times.begin(), times.end());
+        std::printf("tracked %zu frames: median %.2f ms, p95 %.2f ms per frame; %d loss events; tracker state %.2f MiB\n",
+                    times.size() + 1, times[times.size() / 2], times[times.size() * 95 / 100], lostFrames,
+                    GradientTracker::memoryBytes() / 1048576.0);
+    }
+    return 0;
+}
+
+}  // namespace
+
+int track(int argc, char **argv)
+{
+    host::CommandLine cl("track", "Tracks the 3D pose of a person in recorded frames (docs/tracker.md).");
+    cl.option("sequence", "ground-truth sequence folder (video.y4m, camera.json, shape.json, truth.bvh)")
+        .option("video", "recorded frames (Y4M)")
+        .option("camera", "camera.json")
+        .option("skeleton", "BVH whose hierarchy is tracked; its MOTION gives the initial pose")
+        .option("shape", "shape.json (default: capsules from the bone lengths)")
+        .option("init-frame", "initial pose = this frame of the skeleton's MOTION", "0")
+        .option("basis", "posture eigenbasis (not supported by this build yet)")
+        .option("out", "tracked motion (BVH)")
+        .option("log", "per-frame JSON-lines log")
+        .option("config", "tracker configuration: default | paper", "default")
+        .option("limits-from", "BVH file or folder of training motion for joint limits (repeatable)")
+        .option("limit-margin-deg", "margin around the training range of each joint", "10")
+        .option("fixed", "comma-separated joints to keep at their initial rotation")
+        .option("features", "feature points per frame")
+        .option("levels", "pyramid levels")
+        .option("max-frames", "stop after this many frames")
+        .flag("no-texture", "disable the texture-memory (drift) term")
+        .flag("no-silhouette", "disable the silhouette term")
+        .flag("no-motion-prior", "disable the damped-velocity prior")
+        .flag("no-joint-limits", "disable the joint limits")
+        .flag("no-temporal", "disable the frame-to-frame brightness term")
+        .flag("quiet", "no progress output");
+    if (!cl.parse(argc, argv)) return cl.helpShown() ? 0 : 2;
+    try {
+        return run(cl);
+    } catch (const std::exception &e) {
+        return host::fail("track", e.what());
+    }
+}
+
 }  // namespace eigentrack::cli

@@ -26,13 +26,23 @@ struct Camera {
     // Unit direction, in world coordinates, of the ray through pixel (u, v).
     Eigen::Vector3d rayDirection(double u, double v) const;
     // The same camera for an image scaled by s (pyramid level k: s = 2^-k),
-    // keeping pixel centres consistent: u' = s·(u + 0.5) − 0.5.
+    // keeping pixel centres consistent: u' = s·(u + 0.5) − 0.5, so
+    // cx' = s·(cx + 0.5) − 0.5, fx' = s·fx. The size is width' = ⌈s·width⌉
+    // (at least 1), which for s = 1/2 is the Pyramid's (width + 1) / 2 and
+    // for s = 2^-k the same rule applied k times.
     Camera scaled(double s) const;
+    // True when uv lies within [margin, width − 1 − margin] ×
+    // [margin, height − 1 − margin]: between the outermost pixel centres,
+    // where bilinear sampling needs no border rule.
     bool isInside(const Eigen::Vector2d &uv, double margin = 0) const;
 };
 
-// camera.json (docs/interfaces.md). Errors name the file and the line.
+// camera.json (docs/interfaces.md, docs/camera.md). Errors name the file,
+// the line and column, and the member ("camera.json:3:9: 'fx' must be a
+// number"); unknown members are ignored. Not re-entrant: the document is
+// parsed in a static buffer (configuration is read at start-up).
 Expected<Camera> loadCamera(const char *path);
+// Writes every number in its shortest form that reads back exactly.
 Status saveCamera(const char *path, const Camera &camera);
 
 }  // namespace eigentrack

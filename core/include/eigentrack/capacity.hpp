@@ -23,6 +23,13 @@ inline constexpr int kMaxCapsules = 48;
 
 // Tracking.
 inline constexpr int kMaxFeaturePoints = 1536;
+// Body-fixed candidate points on the capsule surfaces, from which each
+// frame's feature points are chosen.
+inline constexpr int kMaxSurfaceSamples = 4096;
+// Silhouette (occluding-contour) points per frame.
+inline constexpr int kMaxContourPoints = 512;
+// Parameters one body point depends on: root translation + its chain.
+inline constexpr int kMaxChainParams = 3 + 3 * kMaxChainLength;
 inline constexpr int kMaxPyramidLevels = 4;
 inline constexpr int kMaxImageWidth = 640;
 inline constexpr int kMaxImageHeight = 480;
@@ -34,6 +41,8 @@ inline constexpr std::size_t kMaxImagePixels =
 inline constexpr int kMaxLineLength = 16384;
 inline constexpr int kMaxJsonBytes = 64 * 1024;
 inline constexpr int kMaxJsonTokens = 2048;
+// Deepest nesting of JSON arrays and objects (the reader recurses once per level).
+inline constexpr int kMaxJsonDepth = 32;
 
 // Human-readable error messages carried by Status.
 inline constexpr int kMaxStatusMessage = 256;

@@ -1,0 +1,210 @@
+#pragma once
+// The spatiotemporal gradient tracker (the founding paper's step 1) with the
+// absolute cues that keep it from drifting. Every frame:
+//   1. predict the pose from a damped velocity;
+//   2. choose feature points on the visible capsule surfaces (depth test
+//      against the other capsules, inside the image), strongest image
+//      gradient first, spread over all segments;
+//   3. coarse to fine over the pyramid, Gauss-Newton iterations that
+//      re-sample the image at the warped points and solve the weighted,
+//      damped normal equations A·Δθ = b built from
+//        - the brightness constraint against the previous frame
+//          (∇I·Jπ·J·Δθ = −(I_t − I_{t−1}), the paper's equation),
+//        - the same constraint against the texture remembered for each body
+//          point (with a per-segment gain and bias, for shading that changes
+//          with the limb's orientation),
+//        - silhouette edges: the occluding contour of each capsule is pulled
+//          along its image normal to the foreground boundary of the
+//          background model,
+//        - a damped-velocity motion prior and soft joint limits;
+//   4. learn the background where the body is not, refresh the texture
+//      memory on confident frames, and detect and recover from tracking loss.
+//
+// The object holds every buffer it needs (about 3 MiB at 640×480, see
+// memoryBytes()); make it static. After initialize() nothing allocates.
+
+#include <cstdint>
+
+#include "eigentrack/background_model.hpp"
+#include "eigentrack/body_model.hpp"
+#include "eigentrack/camera.hpp"
+#include "eigentrack/joint_limits.hpp"
+#include "eigentrack/kinematics.hpp"
+#include "eigentrack/pyramid.hpp"
+#include "eigentrack/shape.hpp"
+#include "eigentrack/surface_samples.hpp"
+
+namespace eigentrack {
+
+enum class RobustLoss : std::uint8_t { None, Huber, Tukey };
+
+struct TrackerConfig {
+    int levels = 3;                                   // pyramid levels used (1..kMaxPyramidLevels)
+    int iterations[kMaxPyramidLevels] = {3, 4, 6, 6}; // Gauss-Newton iterations, level 0 first
+    float presmoothSigma = 0.7f;                      // level-0 blur against sensor noise (px)
+
+    int maxFeatures = 700;          // ≤ kMaxFeaturePoints
+    int minFeaturesPerCapsule = 6;  // every visible segment keeps some points
+    float sampleSpacing = 1.0f / 45;  // candidate spacing, as a fraction of body height
+    float minFacing = 0.2f;         // cos(normal, view ray) below which a point is too grazing
+
+    // Terms of the normal equations.
+    bool useTemporal = true;   // brightness constancy against the previous frame
+    float temporalWeight = 1.0f;
+    bool useTexture = true;    // brightness against the remembered texture (drift term)
+    float textureWeight = 1.0f;
+    float textureRefreshRate = 0.1f;  // blend of the texture memory on confident frames
+    bool useSilhouette = true; // silhouette edges from the background model
+    float silhouetteWeight = 1.0f;
+    float silhouetteEquivalentGradient = 12.0f;  // grey levels per pixel that one pixel of edge error counts as
+    int contourPerCapsule = 10;  // axial positions per capsule (×2 sides)
+    float edgeSearchPx = 4.0f;   // search range along the normal at each level
+    bool useMotionPrior = true;
+    float velocityDamping = 0.6f;  // predicted velocity = damping × last velocity
+    float motionPriorWeight = 0.02f;  // relative to the mean information of the image terms
+    bool useJointLimits = true;
+    float jointLimitWeight = 0.5f;
+
+    RobustLoss loss = RobustLoss::Huber;
+    float robustK = 1.345f;          // Huber (Tukey: 4.685) threshold in robust sigmas
+    float minSigmaGrey = 2.0f;       // noise floor of the robust scale (grey levels)
+    float minSigmaEdgePx = 0.5f;
+    float damping = 1e-2f;           // Levenberg–Marquardt λ, relative to diag(A)
+    float maxRotationStep = 0.2f;    // rad per iteration and joint
+    float maxTranslationStepFraction = 0.05f;  // of body height per iteration
+
+    float foregroundLow = 8.0f;      // grey-level difference below which a pixel is background
+    float foregroundHigh = 24.0f;    // above which it is foreground
+    float backgroundRate = 0.05f;
+    float backgroundStillGrey = 6.0f;  // a pixel is still when it changes less than this per frame
+    int backgroundStillFrames = 2;     // still frames before an unseen pixel is learnt
+    // Body mask dilation before learning the background. Unseen pixels count
+    // as foreground, so this band biases silhouettes outward until the body
+    // moves: keep it to the antialiased edge.
+    float backgroundMarginPx = 1.0f;
+    float initialBackgroundMarginPx = 1.5f;
+
+    float lostOverlap = 0.3f;        // silhouette IoU below which tracking is failing
+    int lostFrames = 4;              // consecutive failing frames that declare loss
+    float keyframeOverlap = 0.7f;    // IoU above which a frame may refresh memories
+
+    // The founding paper's method as written: frame-to-frame brightness
+    // constraint only, least squares, no prior. The reference configuration.
+    static TrackerConfig paper();
+};
+
+struct TrackResult {
+    int frame = 0;
+    int features = 0;
+    int contourPoints = 0;
+    int iterations = 0;
+    float silhouetteOverlap = 0;   // IoU of the model and the foreground (−1 when unknown)
+    float residualGrey = 0;        // robust scale of the brightness residuals
+    bool lost = false;
+    bool recovered = false;
+    int featuresPerCapsule[kMaxCapsules] = {};
+};
+
+class GradientTracker {
+public:
+    // Copies the model; limits may be nullptr (no joint-limit term).
+    Status configure(const Skeleton &skeleton, const BodyShape &shape, const ParameterLayout &layout,
+                     const Camera &camera, const TrackerConfig &config, const JointLimits *limits);
+    // The first frame and the pose the person has in it.
+    Status initialize(const ImageView<const std::uint8_t> &frame, const Pose &initialPose);
+    // Tracks one more frame; the estimate is pose().
+    Status track(const ImageView<const std::uint8_t> &frame, TrackResult &result);
+
+    const Pose &pose() const { return pose_; }
+    // Replaces the current estimate (and the velocity history) by `pose`,
+    // for example with an external measurement.
+    void resetPose(const Pose &pose) { pose_ = previousPose_ = pose; }
+    const WorldPose &world() const { return world_; }
+    const BodyModel &body() const { return body_; }
+    const Pyramid &pyramid() const { return pyramid_; }
+    const ForegroundPyramid &foreground() const { return foreground_; }
+    const TrackerConfig &config() const { return config_; }
+    const ParameterLayout &layout() const { return layout_; }
+    int frameIndex() const { return frame_; }
+    static constexpr std::size_t memoryBytes() { return sizeof(GradientTracker); }
+
+private:
+    struct Feature {
+        int sample;
+        int capsule;
+        int joint;
+    };
+    struct Chain {
+        int count;               // parameters (3 per entry)
+        int params[kMaxChainLength + 1];  // first parameter index of each 3-block
+        int joints[kMaxChainLength + 1];  // joint of each rotation block; −1 for the root translation
+    };
+
+    Status checkFrame(const ImageView<const std::uint8_t> &frame) const;
+    void predict(Pose &predicted) const;
+    void updateVisibility();
+    void selectFeatures();
+    void solveLevel(int level, int iterations, const Pose &predicted, TrackResult &result);
+    int buildImageRows(int level, float &sigmaOut);
+    int buildContourRows(int level);
+    void addPriorRows(const Pose &predicted);
+    void accumulate(int joint, const Eigen::Vector3d &pWorld, const Eigen::Vector3d &coupling, float residual,
+                    float weight);
+    void flushBlock();
+    float robustWeight(float residual, float sigma) const;
+    float measureOverlap();
+    void rememberFrame(bool keyframe);
+    void recover();
+
+    // Model.
+    Skeleton skeleton_;
+    BodyShape shape_;
+    ParameterLayout layout_;
+    Camera camera_;
+    TrackerConfig config_;
+    JointLimits limits_;
+    bool haveLimits_ = false;
+    double bodyHeight_ = 0;
+    Chain chains_[kMaxJoints];
+    SurfaceSample samples_[kMaxSurfaceSamples];
+    int sampleCount_ = 0;
+
+    // State.
+    int frame_ = 0;
+    Pose pose_, previousPose_, keyframePose_;
+    WorldPose world_;
+    BodyModel body_;
+    Pyramid pyramid_;
+    BackgroundModel background_;
+    ForegroundPyramid foreground_;
+    ImageBuffer<std::uint8_t, kMaxImagePixels> mask_;
+    int failingFrames_ = 0;
+    bool visible_[kMaxSurfaceSamples] = {};
+    float score_[kMaxSurfaceSamples] = {};
+    float previous_[kMaxSurfaceSamples][kMaxPyramidLevels] = {};
+    bool previousValid_[kMaxSurfaceSamples] = {};
+    float texture_[kMaxSurfaceSamples][kMaxPyramidLevels] = {};
+    bool textureValid_[kMaxSurfaceSamples] = {};
+    Feature features_[kMaxFeaturePoints];
+    int featureCount_ = 0;
+
+    // Per-iteration scratch.
+    float residualT_[kMaxFeaturePoints], residualX_[kMaxFeaturePoints], value_[kMaxFeaturePoints];
+    Eigen::Vector3d coupling_[kMaxFeaturePoints], pointWorld_[kMaxFeaturePoints];
+    bool sampled_[kMaxFeaturePoints];
+    float gain_[kMaxCapsules], bias_[kMaxCapsules];
+    float scratch_[kMaxFeaturePoints + kMaxContourPoints];
+    int contourCount_ = 0;
+    int contourJoint_[kMaxContourPoints];
+    Eigen::Vector3d contourWorld_[kMaxContourPoints], contourCoupling_[kMaxContourPoints];
+    float contourResidual_[kMaxContourPoints];
+    using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxPoseParams, kMaxPoseParams>;
+    Matrix A_;
+    PoseVector b_;
+    float block_[kMaxChainParams * kMaxChainParams];
+    float blockRhs_[kMaxChainParams];
+    int blockJoint_ = -1;
+    float rowScratch_[kMaxChainParams];
+};
+
+}  // namespace eigentrack

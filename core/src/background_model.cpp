@@ -1,0 +1,168 @@
+#include "eigentrack/background_model.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace eigentrack {
+
+Status BackgroundModel::reset(int width, int height)
+{
+    if (width <= 0 || height <= 0 || static_cast<std::size_t>(width) * height > kMaxImagePixels)
+        return Status::error(ERANGE, "background of %d x %d exceeds kMaxImagePixels = %zu", width, height,
+                             kMaxImagePixels);
+    width_ = width;
+    height_ = height;
+    std::fill(mean_, mean_ + static_cast<std::size_t>(width) * height, kUnseen);
+    return Status::ok();
+}
+
+void BackgroundModel::initialize(const ImageView<const float> &frame, const ImageView<const std::uint8_t> &mask)
+{
+    for (int y = 0; y < height_; ++y) {
+        const float *in = frame.row(y);
+        const std::uint8_t *m = mask.row(y);
+        const std::size_t row = static_cast<std::size_t>(y) * width_;
+        for (int x = 0; x < width_; ++x) {
+            last_[row + x] = static_cast<std::uint8_t>(std::clamp(in[x] + 0.5f, 0.0f, 255.0f));
+            still_[row + x] = 0;
+            mean_[row + x] = m[x] ? kUnseen : static_cast<std::uint16_t>(in[x] * kScale + 0.5f);
+        }
+    }
+}
+
+void BackgroundModel::update(const ImageView<const float> &frame, const ImageView<const std::uint8_t> &mask,
+                             float rate, float stillGrey, int stillFrames)
+{
+    const int needed = std::clamp(stillFrames, 1, 255);
+    for (int y = 0; y < height_; ++y) {
+        const float *in = frame.row(y);
+        const std::uint8_t *m = mask.row(y);
+        const std::size_t row = static_cast<std::size_t>(y) * width_;
+        std::uint16_t *b = mean_ + row;
+        std::uint8_t *last = last_ + row, *still = still_ + row;
+        for (int x = 0; x < width_; ++x) {
+            const float v = in[x];
+            const bool unchanged = std::fabs(v - last[x]) < stillGrey;
+            still[x] = unchanged ? static_cast<std::uint8_t>(std::min(still[x] + 1, 255)) : 0;
+            last[x] = static_cast<std::uint8_t>(std::clamp(v + 0.5f, 0.0f, 255.0f));
+            if (m[x] || still[x] < (b[x] == kUnseen ? needed : 1)) continue;
+            const float scaled = v * kScale;
+            const float blended = b[x] == kUnseen ? scaled : b[x] + rate * (scaled - b[x]);
+            b[x] = static_cast<std::uint16_t>(std::min(blended + 0.5f, 65534.0f));
+        }
+    }
+}
+
+void BackgroundModel::foreground(const ImageView<const float> &frame, float low, float high,
+                                 ImageView<std::uint8_t> out) const
+{
+    const float gain = kForegroundOne / std::max(high - low, 1e-3f);
+    for (int y = 0; y < height_; ++y) {
+        const float *in = frame.row(y);
+        const std::uint16_t *b = mean_ + static_cast<std::size_t>(y) * width_;
+        std::uint8_t *o = out.row(y);
+        for (int x = 0; x < width_; ++x) {
+            if (b[x] == kUnseen) {
+                o[x] = kForegroundUnknown;
+                continue;
+            }
+            const float d = std::fabs(in[x] - b[x] * (1.0f / kScale)) - low;
+            o[x] = static_cast<std::uint8_t>(std::clamp(d * gain, 0.0f, static_cast<float>(kForegroundOne)));
+        }
+    }
+}
+
+float BackgroundModel::coverage() const
+{
+    const std::size_t n = static_cast<std::size_t>(width_) * height_;
+    std::size_t seen = 0;
+    for (std::size_t i = 0; i < n; ++i) seen += mean_[i] != kUnseen;
+    return n ? static_cast<float>(seen) / static_cast<float>(n) : 0.0f;
+}
+
+Status ForegroundPyramid::build(const BackgroundModel &background, const ImageView<const float> &frame, int levels,
+                                float low, float high)
+{
+    if (levels < 1 || levels > kMaxPyramidLevels)
+        return Status::error(ERANGE, "%d foreground levels (kMaxPyramidLevels = %d)", levels, kMaxPyramidLevels);
+    if (!frame.sameSize(background.width(), background.height()))
+        return Status::error(EINVAL, "frame of %d x %d does not match the background model of %d x %d", frame.width,
+                             frame.height, background.width(), background.height());
+    std::size_t offset = 0;
+    for (int k = 0; k < levels; ++k) {
+        widths_[k] = Pyramid::levelExtent(frame.width, k);
+        heights_[k] = Pyramid::levelExtent(frame.height, k);
+        offsets_[k] = offset;
+        offset += static_cast<std::size_t>(widths_[k]) * heights_[k];
+    }
+    levelCount_ = levels;
+    background.foreground(frame, low, high,
+                          ImageView<std::uint8_t>(storage_ + offsets_[0], widths_[0], heights_[0]));
+    for (int k = 1; k < levels; ++k) {
+        const ImageView<const std::uint8_t> fine = level(k - 1);
+        ImageView<std::uint8_t> coarse(storage_ + offsets_[k], widths_[k], heights_[k]);
+        for (int y = 0; y < coarse.height; ++y) {
+            const std::uint8_t *r0 = fine.row(std::min(2 * y, fine.height - 1));
+            const std::uint8_t *r1 = fine.row(std::min(2 * y + 1, fine.height - 1));
+            std::uint8_t *o = coarse.row(y);
+            for (int x = 0; x < coarse.width; ++x) {
+                const int x0 = std::min(2 * x, fine.width - 1), x1 = std::min(2 * x + 1, fine.width - 1);
+                const std::uint8_t taps[4] = {r0[x0], r0[x1], r1[x0], r1[x1]};
+                int sum = 0, known = 0;
+                for (std::uint8_t t : taps)
+                    if (t != kForegroundUnknown) {
+                        sum += t;
+                        ++known;
+                    }
+                o[x] = known ? static_cast<std::uint8_t>((sum + known / 2) / known) : kForegroundUnknown;
+            }
+        }
+    }
+    return Status::ok();
+}
+
+bool sampleForeground(const ImageView<const std::uint8_t> &map, float u, float v, float &probability,
+                      float unknownValue)
+{
+    if (!(u >= 0.0f && v >= 0.0f && u <= map.width - 1.001f && v <= map.height - 1.001f)) return false;
+    const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
+    const float fx = u - x0, fy = v - y0;
+    const std::uint8_t taps[4] = {map.at(x0, y0), map.at(x0 + 1, y0), map.at(x0, y0 + 1), map.at(x0 + 1, y0 + 1)};
+    float p[4];
+    for (int i = 0; i < 4; ++i) {
+        if (taps[i] != kForegroundUnknown) p[i] = taps[i] * (1.0f / kForegroundOne);
+        else if (unknownValue >= 0) p[i] = unknownValue;
+        else return false;
+    }
+    const float top = p[0] + fx * (p[1] - p[0]), bottom = p[2] + fx * (p[3] - p[2]);
+    probability = top + fy * (bottom - top);
+    return true;
+}
+
+void rasterizeBodyMask(const BodyModel &body, float marginPx, ImageView<std::uint8_t> mask)
+{
+    for (int y = 0; y < mask.height; ++y) std::memset(mask.row(y), 0, static_cast<std::size_t>(mask.width));
+    for (int i = 0; i < body.capsuleCount(); ++i) {
+        Eigen::Vector2d a, b;
+        double r;
+        body.stadium(i, a, b, r);
+        r += marginPx;
+        const int x0 = std::max(0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - r)));
+        const int x1 = std::min(mask.width - 1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + r)));
+        const int y0 = std::max(0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - r)));
+        const int y1 = std::min(mask.height - 1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r)));
+        const Eigen::Vector2d ab = b - a;
+        const double len2 = std::max(ab.squaredNorm(), 1e-12);
+        for (int y = y0; y <= y1; ++y) {
+            std::uint8_t *row = mask.row(y);
+            for (int x = x0; x <= x1; ++x) {
+                const Eigen::Vector2d p(x, y);
+                const double s = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
+                if ((p - a - s * ab).squaredNorm() <= r * r) row[x] = 255;
+            }
+        }
+    }
+}
+
+}  // namespace eigentrack

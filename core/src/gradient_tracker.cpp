@@ -1,0 +1,630 @@
+#include "eigentrack/gradient_tracker.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace eigentrack {
+
+namespace {
+
+float medianOf(float *values, int n)
+{
+    if (n <= 0) return 0.0f;
+    std::nth_element(values, values + n / 2, values + n);
+    return values[n / 2];
+}
+
+}  // namespace
+
+TrackerConfig TrackerConfig::paper()
+{
+    TrackerConfig c;
+    c.useTexture = false;
+    c.useSilhouette = false;
+    c.useMotionPrior = false;
+    c.useJointLimits = false;
+    c.loss = RobustLoss::None;
+    return c;
+}
+
+Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &shape, const ParameterLayout &layout,
+                                  const Camera &camera, const TrackerConfig &config, const JointLimits *limits)
+{
+    if (config.levels < 1 || config.levels > kMaxPyramidLevels)
+        return Status::error(ERANGE, "tracker levels = %d outside 1..kMaxPyramidLevels = %d", config.levels,
+                             kMaxPyramidLevels);
+    if (config.maxFeatures < 1 || config.maxFeatures > kMaxFeaturePoints)
+        return Status::error(ERANGE, "tracker maxFeatures = %d outside 1..kMaxFeaturePoints = %d", config.maxFeatures,
+                             kMaxFeaturePoints);
+    if (camera.width < 8 || camera.height < 8 || camera.width > kMaxImageWidth || camera.height > kMaxImageHeight)
+        return Status::error(ERANGE, "camera image %d x %d outside 8x8..kMaxImageWidth x kMaxImageHeight = %d x %d",
+                             camera.width, camera.height, kMaxImageWidth, kMaxImageHeight);
+    if (shape.count < 1) return Status::error(EINVAL, "the body shape has no capsules");
+    skeleton_ = skeleton;
+    shape_ = shape;
+    layout_ = layout;
+    camera_ = camera;
+    config_ = config;
+    haveLimits_ = limits != nullptr;
+    if (limits) limits_ = *limits;
+
+    // The parameters each joint's points depend on, as 3-blocks.
+    for (int j = 0; j < skeleton_.jointCount(); ++j) {
+        Chain &chain = chains_[j];
+        chain.count = 0;
+        const int root = layout_.rootJoint();
+        if (!skeleton_.isAncestorOrSelf(root, j)) continue;
+        if (layout_.translationOffset() >= 0) {
+            chain.params[chain.count] = layout_.translationOffset();
+            chain.joints[chain.count++] = -1;
+        }
+        for (int a = j; a >= 0; a = skeleton_.joint(a).parent) {
+            if (layout_.isFree(a)) {
+                if (chain.count > kMaxChainLength)
+                    return Status::error(ERANGE, "joint '%s' has a chain longer than kMaxChainLength = %d",
+                                         skeleton_.joint(j).name, kMaxChainLength);
+                chain.params[chain.count] = layout_.rotationOffset(a);
+                chain.joints[chain.count++] = a;
+            }
+            if (a == root) break;
+        }
+    }
+
+    bodyHeight_ = 1700.0 / estimateMmPerUnit(skeleton_);
+    ET_TRY(generateSurfaceSamples(shape_, config_.sampleSpacing * bodyHeight_, samples_, kMaxSurfaceSamples,
+                                  sampleCount_));
+    ET_TRY(mask_.resize(camera_.width, camera_.height));
+    return background_.reset(camera_.width, camera_.height);
+}
+
+Status GradientTracker::checkFrame(const ImageView<const std::uint8_t> &frame) const
+{
+    if (frame.empty() || !frame.sameSize(camera_.width, camera_.height))
+        return Status::error(EINVAL, "frame of %d x %d does not match the camera's %d x %d", frame.width,
+                             frame.height, camera_.width, camera_.height);
+    return Status::ok();
+}
+
+Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, const Pose &initialPose)
+{
+    ET_TRY(checkFrame(frame));
+    ET_TRY(pyramid_.build(frame, config_.levels, config_.presmoothSigma));
+    pose_ = previousPose_ = keyframePose_ = initialPose;
+    frame_ = 0;
+    failingFrames_ = 0;
+    for (int s = 0; s < sampleCount_; ++s) textureValid_[s] = previousValid_[s] = false;
+    forwardKinematics(skeleton_, pose_, world_);
+    body_.update(shape_, world_, camera_);
+    ET_TRY(background_.reset(camera_.width, camera_.height));
+    rasterizeBodyMask(body_, config_.initialBackgroundMarginPx, mask_.view());
+    background_.initialize(pyramid_.level(0), mask_.view());
+    ET_TRY(foreground_.build(background_, pyramid_.level(0), config_.levels, config_.foregroundLow,
+                             config_.foregroundHigh));
+    rememberFrame(true);
+    return Status::ok();
+}
+
+void GradientTracker::predict(Pose &predicted) const
+{
+    predicted = pose_;
+    if (!config_.useMotionPrior || frame_ < 1) return;
+    const float g = config_.velocityDamping;
+    for (int j = 0; j < skeleton_.jointCount(); ++j) {
+        if (!layout_.isFree(j)) continue;
+        const Eigen::Vector3d v = logRotation(previousPose_.rotation[j].inverse() * pose_.rotation[j]);
+        predicted.rotation[j] = (pose_.rotation[j] * expRotation(g * v)).normalized();
+    }
+    const int root = layout_.rootJoint();
+    if (layout_.translationOffset() >= 0)
+        predicted.translation[root] += g * (pose_.translation[root] - previousPose_.translation[root]);
+}
+
+void GradientTracker::updateVisibility()
+{
+    const Eigen::Matrix3d &Rc = camera_.R;
+    for (int s = 0; s < sampleCount_; ++s) {
+        const SurfaceSample &sample = samples_[s];
+        const RigidTransform &frame = world_.joint[sample.joint];
+        const Eigen::Vector3d pc = camera_.toCamera(frame.apply(sample.local));
+        const Eigen::Vector3d n = Rc * (frame.R * sample.normal);
+        visible_[s] = false;
+        const double dist = pc.norm();
+        if (pc.z() <= 1e-6 || -n.dot(pc) < config_.minFacing * dist) continue;
+        Eigen::Vector2d uv;
+        if (!camera_.project(pc, uv) || !camera_.isInside(uv, 2.0)) continue;
+        visible_[s] = !body_.isOccluded(pc, sample.capsule);
+    }
+}
+
+void GradientTracker::selectFeatures()
+{
+    featureCount_ = 0;
+    int visibleTotal = 0;
+    int perCapsule[kMaxCapsules] = {};
+    for (int s = 0; s < sampleCount_; ++s)
+        if (visible_[s]) {
+            ++perCapsule[samples_[s].capsule];
+            ++visibleTotal;
+        }
+    if (visibleTotal == 0) return;
+    // Samples of one capsule are contiguous: pick each capsule's strongest.
+    int start = 0;
+    int order[kMaxSurfaceSamples];
+    while (start < sampleCount_) {
+        const int capsule = samples_[start].capsule;
+        int end = start;
+        while (end < sampleCount_ && samples_[end].capsule == capsule) ++end;
+        int n = 0;
+        for (int s = start; s < end; ++s)
+            if (visible_[s]) order[n++] = s;
+        const int quota = std::min(
+            n, std::max(config_.minFeaturesPerCapsule,
+                        static_cast<int>(std::lround(double(config_.maxFeatures) * perCapsule[capsule] / visibleTotal))));
+        const int take = std::min(quota, kMaxFeaturePoints - featureCount_);
+        if (take > 0 && take < n)
+            std::nth_element(order, order + take, order + n, [this](int a, int b) { return score_[a] > score_[b]; });
+        for (int i = 0; i < take; ++i)
+            features_[featureCount_++] = Feature{order[i], capsule, samples_[order[i]].joint};
+        start = end;
+    }
+}
+
+float GradientTracker::robustWeight(float r, float sigma) const
+{
+    const float a = std::fabs(r), t = config_.robustK * sigma;
+    switch (config_.loss) {
+    case RobustLoss::None:
+        return 1.0f;
+    case RobustLoss::Huber:
+        return a <= t ? 1.0f : t / a;
+    case RobustLoss::Tukey: {
+        if (a >= t) return 0.0f;
+        const float q = 1.0f - (a / t) * (a / t);
+        return q * q;
+    }
+    }
+    return 1.0f;
+}
+
+void GradientTracker::flushBlock()
+{
+    if (blockJoint_ < 0) return;
+    const Chain &chain = chains_[blockJoint_];
+    const int m = 3 * chain.count;
+    for (int a = 0; a < m; ++a) {
+        const int pa = chain.params[a / 3] + a % 3;
+        b_[pa] += blockRhs_[a];
+        for (int c = a; c < m; ++c) {
+            const int pc = chain.params[c / 3] + c % 3;
+            const double v = block_[a * kMaxChainParams + c];
+            A_(pa, pc) += v;
+            if (pa != pc) A_(pc, pa) += v;
+        }
+    }
+    blockJoint_ = -1;
+}
+
+void GradientTracker::accumulate(int joint, const Eigen::Vector3d &p, const Eigen::Vector3d &coupling, float residual,
+                                 float weight)
+{
+    const Chain &chain = chains_[joint];
+    const int m = 3 * chain.count;
+    if (m == 0 || weight <= 0) return;
+    if (joint != blockJoint_) {
+        flushBlock();
+        blockJoint_ = joint;
+        for (int a = 0; a < m; ++a) {
+            blockRhs_[a] = 0;
+            std::memset(block_ + a * kMaxChainParams, 0, sizeof(float) * m);
+        }
+    }
+    // Row of the linearised constraint g·Δθ + r = 0: for a rotation block
+    // of joint j, R_jᵀ·((p − o_j) × c); for the root translation, R_parentᵀ·c.
+    float *g = rowScratch_;
+    for (int e = 0; e < chain.count; ++e) {
+        Eigen::Vector3d block;
+        if (chain.joints[e] < 0) {
+            const int parent = skeleton_.joint(layout_.rootJoint()).parent;
+            block = parent < 0 ? coupling : Eigen::Vector3d(world_.joint[parent].R.transpose() * coupling);
+        } else {
+            const RigidTransform &f = world_.joint[chain.joints[e]];
+            block = f.R.transpose() * (p - f.t).cross(coupling);
+        }
+        g[3 * e] = static_cast<float>(block.x());
+        g[3 * e + 1] = static_cast<float>(block.y());
+        g[3 * e + 2] = static_cast<float>(block.z());
+    }
+    for (int a = 0; a < m; ++a) {
+        const float wa = weight * g[a];
+        blockRhs_[a] -= wa * residual;
+        float *row = block_ + a * kMaxChainParams;
+        for (int c = a; c < m; ++c) row[c] += wa * g[c];
+    }
+}
+
+int GradientTracker::buildImageRows(int level, float &sigmaOut)
+{
+    const ImageView<const float> image = pyramid_.level(level);
+    const double s = 1.0 / (1 << level);
+    const Eigen::Matrix3d RcT = camera_.R.transpose();
+    int sampled = 0;
+    for (int i = 0; i < featureCount_; ++i) {
+        const Feature &f = features_[i];
+        sampled_[i] = false;
+        const Eigen::Vector3d p = world_.joint[f.joint].apply(samples_[f.sample].local);
+        const Eigen::Vector3d pc = camera_.toCamera(p);
+        Eigen::Vector2d uv;
+        if (!camera_.project(pc, uv)) continue;
+        float value, gx, gy;
+        if (!sampleWithGradient(image, Pyramid::toLevel(static_cast<float>(uv.x()), level),
+                                Pyramid::toLevel(static_cast<float>(uv.y()), level), value, gx, gy))
+            continue;
+        const Eigen::Matrix<double, 2, 3> Jp = s * camera_.projectionJacobian(pc);
+        coupling_[i] = RcT * (Jp.transpose() * Eigen::Vector2d(gx, gy));
+        pointWorld_[i] = p;
+        value_[i] = value;
+        sampled_[i] = true;
+        ++sampled;
+    }
+    // Per-capsule gain and bias of the texture memory against this frame.
+    for (int c = 0; c < shape_.count; ++c) {
+        gain_[c] = 1.0f;
+        bias_[c] = 0.0f;
+    }
+    if (config_.useTexture) {
+        double sT[kMaxCapsules] = {}, sI[kMaxCapsules] = {}, sTT[kMaxCapsules] = {}, sTI[kMaxCapsules] = {};
+        int n[kMaxCapsules] = {};
+        for (int i = 0; i < featureCount_; ++i) {
+            if (!sampled_[i] || !textureValid_[features_[i].sample]) continue;
+            const int c = features_[i].capsule;
+            const double t = texture_[features_[i].sample][level], v = value_[i];
+            sT[c] += t, sI[c] += v, sTT[c] += t * t, sTI[c] += t * v, ++n[c];
+        }
+        for (int c = 0; c < shape_.count; ++c) {
+            if (n[c] < 4) continue;
+            const double mt = sT[c] / n[c], mi = sI[c] / n[c];
+            const double var = sTT[c] / n[c] - mt * mt, cov = sTI[c] / n[c] - mt * mi;
+            const double gain = var > 4.0 ? std::clamp(cov / var, 0.6, 1.6) : 1.0;
+            gain_[c] = static_cast<float>(gain);
+            bias_[c] = static_cast<float>(mi - gain * mt);
+        }
+    }
+    // Residuals and their robust scales.
+    int nT = 0, nX = 0;
+    for (int i = 0; i < featureCount_; ++i) {
+        const int smp = features_[i].sample;
+        residualT_[i] = residualX_[i] = NAN;
+        if (!sampled_[i]) continue;
+        if (config_.useTemporal && previousValid_[smp]) residualT_[i] = value_[i] - previous_[smp][level];
+        if (config_.useTexture && textureValid_[smp])
+            residualX_[i] = value_[i] - (gain_[features_[i].capsule] * texture_[smp][level] + bias_[features_[i].capsule]);
+    }
+    for (int i = 0; i < featureCount_; ++i)
+        if (!std::isnan(residualT_[i])) scratch_[nT++] = std::fabs(residualT_[i]);
+    const float sigmaT = std::max(config_.minSigmaGrey, 1.4826f * medianOf(scratch_, nT));
+    for (int i = 0; i < featureCount_; ++i)
+        if (!std::isnan(residualX_[i])) scratch_[nX++] = std::fabs(residualX_[i]);
+    const float sigmaX = std::max(config_.minSigmaGrey, 1.4826f * medianOf(scratch_, nX));
+    sigmaOut = nX > 0 ? sigmaX : sigmaT;
+
+    // One rank-1 update per point: both brightness terms share the row.
+    for (int i = 0; i < featureCount_; ++i) {
+        if (!sampled_[i]) continue;
+        float w = 0, wr = 0;
+        if (!std::isnan(residualT_[i])) {
+            const float wt = config_.temporalWeight * robustWeight(residualT_[i], sigmaT);
+            w += wt;
+            wr += wt * residualT_[i];
+        }
+        if (!std::isnan(residualX_[i])) {
+            const float wx = config_.textureWeight * robustWeight(residualX_[i], sigmaX);
+            w += wx;
+            wr += wx * residualX_[i];
+        }
+        if (w > 0) accumulate(features_[i].joint, pointWorld_[i], coupling_[i], wr / w, w);
+    }
+    return sampled;
+}
+
+int GradientTracker::buildContourRows(int level)
+{
+    contourCount_ = 0;
+    if (!config_.useSilhouette) return 0;
+    const ImageView<const std::uint8_t> fg = foreground_.level(level);
+    const double s = 1.0 / (1 << level);
+    const Eigen::Matrix3d RcT = camera_.R.transpose();
+    const float range = config_.edgeSearchPx, step = 0.5f;
+    for (int ci = 0; ci < body_.capsuleCount() && contourCount_ < kMaxContourPoints; ++ci) {
+        const CapsuleGeometry &g = body_.capsule(ci);
+        const Eigen::Vector3d axis = g.b - g.a;
+        if (axis.norm() < 1e-6 || !body_.bounds(ci).inFront) continue;
+        const Eigen::Vector3d d = axis.normalized();
+        const int joint = shape_.capsules[ci].joint;
+        for (int k = 0; k < config_.contourPerCapsule; ++k) {
+            const Eigen::Vector3d m = g.a + (k + 0.5) / config_.contourPerCapsule * axis;
+            const Eigen::Vector3d sideDir = d.cross(m);
+            if (sideDir.norm() < 1e-9) continue;
+            const Eigen::Vector3d side = sideDir.normalized();
+            Eigen::Vector2d um;
+            if (!camera_.project(m, um)) continue;
+            for (int sign = -1; sign <= 1 && contourCount_ < kMaxContourPoints; sign += 2) {
+                const Eigen::Vector3d pc = m + sign * g.radius * side;
+                Eigen::Vector2d u0;
+                if (!camera_.project(pc, u0) || !camera_.isInside(u0, 3.0)) continue;
+                Eigen::Vector2d n = u0 - um;
+                if (n.norm() < 1e-6) continue;
+                n.normalize();
+                if (body_.isOccluded(pc, ci)) continue;
+                const Eigen::Vector2d outside = u0 + (2.0 * (1 << level)) * n;
+                if (body_.coversPixel(outside.x(), outside.y(), -1)) continue;
+                // Foreground crossing (inside → outside) nearest the model edge.
+                const float uk = Pyramid::toLevel(static_cast<float>(u0.x()), level);
+                const float vk = Pyramid::toLevel(static_cast<float>(u0.y()), level);
+                const float nx = static_cast<float>(n.x()), ny = static_cast<float>(n.y());
+                float prev = 0, best = NAN;
+                bool havePrev = false, unknown = false;
+                for (float t = -range; t <= range + 1e-4f; t += step) {
+                    // Unseen background inside the model edge is the body
+                    // hiding it; outside, it says nothing.
+                    float f;
+                    if (!sampleForeground(fg, uk + t * nx, vk + t * ny, f, t <= 0 ? 1.0f : -1.0f)) {
+                        unknown = true;
+                        break;
+                    }
+                    if (havePrev && prev >= 0.5f && f < 0.5f) {
+                        const float crossing = t - step + step * (prev - 0.5f) / std::max(prev - f, 1e-6f);
+                        if (std::isnan(best) || std::fabs(crossing) < std::fabs(best)) best = crossing;
+                    }
+                    prev = f;
+                    havePrev = true;
+                }
+                if (unknown || std::isnan(best)) continue;
+                const Eigen::Matrix<double, 2, 3> Jp = s * camera_.projectionJacobian(pc);
+                contourWorld_[contourCount_] = RcT * (pc - camera_.t);
+                contourCoupling_[contourCount_] = RcT * (Jp.transpose() * n);
+                contourResidual_[contourCount_] = -best;
+                contourJoint_[contourCount_] = joint;
+                ++contourCount_;
+            }
+        }
+    }
+    for (int i = 0; i < contourCount_; ++i) scratch_[i] = std::fabs(contourResidual_[i]);
+    const float sigma = std::max(config_.minSigmaEdgePx, 1.4826f * medianOf(scratch_, contourCount_));
+    const float scale = config_.silhouetteEquivalentGradient;
+    const float weight = config_.silhouetteWeight * scale * scale;
+    for (int i = 0; i < contourCount_; ++i)
+        accumulate(contourJoint_[i], contourWorld_[i], contourCoupling_[i], contourResidual_[i],
+                   weight * robustWeight(contourResidual_[i], sigma));
+    return contourCount_;
+}
+
+void GradientTracker::addPriorRows(const Pose &predicted)
+{
+    const int n = layout_.count();
+    // Prior strengths are relative to the information the image gave, so
+    // that they mean the same at every level and image size.
+    double rotInfo = 0, transInfo = 0;
+    int rotCount = 0;
+    for (int p = 0; p < n; ++p) {
+        if (p >= layout_.translationOffset() && p < layout_.translationOffset() + 3 && layout_.translationOffset() >= 0)
+            transInfo += A_(p, p);
+        else {
+            rotInfo += A_(p, p);
+            ++rotCount;
+        }
+    }
+    rotInfo = rotCount ? rotInfo / rotCount : 0;
+    transInfo /= 3;
+    if (rotInfo <= 0) rotInfo = 1;
+    if (transInfo <= 0) transInfo = 1;
+
+    if (config_.useMotionPrior) {
+        const double w = config_.motionPriorWeight * rotInfo;
+        for (int j = 0; j < skeleton_.jointCount(); ++j) {
+            const int o = layout_.rotationOffset(j);
+            if (o < 0) continue;
+            const Eigen::Vector3d d = logRotation(predicted.rotation[j].inverse() * pose_.rotation[j]);
+            for (int a = 0; a < 3; ++a) {
+                A_(o + a, o + a) += w;
+                b_[o + a] -= w * d[a];
+            }
+        }
+        const int to = layout_.translationOffset();
+        if (to >= 0) {
+            const double wt = config_.motionPriorWeight * transInfo;
+            const int root = layout_.rootJoint();
+            const Eigen::Vector3d d = pose_.translation[root] - predicted.translation[root];
+            for (int a = 0; a < 3; ++a) {
+                A_(to + a, to + a) += wt;
+                b_[to + a] -= wt * d[a];
+            }
+        }
+    }
+    if (config_.useJointLimits && haveLimits_) {
+        const double w = config_.jointLimitWeight * rotInfo;
+        for (int j = 0; j < skeleton_.jointCount(); ++j) {
+            const int o = layout_.rotationOffset(j);
+            if (o < 0 || !limits_.valid[j] || j == layout_.rootJoint()) continue;
+            const Eigen::Vector3d x = limits_.coordinates(j, pose_.rotation[j]);
+            for (int a = 0; a < 3; ++a) {
+                const double excess = x[a] > limits_.high[j][a] ? x[a] - limits_.high[j][a]
+                                      : x[a] < limits_.low[j][a] ? x[a] - limits_.low[j][a]
+                                                                 : 0.0;
+                if (excess == 0.0) continue;
+                A_(o + a, o + a) += w;
+                b_[o + a] -= w * excess;
+            }
+        }
+    }
+}
+
+void GradientTracker::solveLevel(int level, int iterations, const Pose &predicted, TrackResult &result)
+{
+    const int n = layout_.count();
+    for (int it = 0; it < iterations; ++it) {
+        forwardKinematics(skeleton_, pose_, world_);
+        body_.update(shape_, world_, camera_);
+        A_.setZero(n, n);
+        b_.setZero(n);
+        blockJoint_ = -1;
+        float sigma = 0;
+        const int points = buildImageRows(level, sigma);
+        const int contour = buildContourRows(level);
+        flushBlock();
+        if (level == 0) {
+            result.residualGrey = sigma;
+            result.contourPoints = contour;
+        }
+        if (points + contour < 3) break;
+        addPriorRows(predicted);
+        for (int p = 0; p < n; ++p) A_(p, p) += config_.damping * A_(p, p) + 1e-9;
+        PoseVector delta = A_.ldlt().solve(b_);
+        if (!delta.allFinite()) break;
+        // Trust region: no joint turns, and the body does not move, further
+        // than a linearisation can be trusted in one step.
+        for (int p = 0; p < n; p += 3) {
+            const double norm = delta.segment<3>(p).norm();
+            const double limit = (p == layout_.translationOffset()) ? config_.maxTranslationStepFraction * bodyHeight_
+                                                                    : config_.maxRotationStep;
+            if (norm > limit) delta.segment<3>(p) *= limit / norm;
+        }
+        applyIncrement(layout_, delta, pose_);
+        ++result.iterations;
+    }
+}
+
+float GradientTracker::measureOverlap()
+{
+    rasterizeBodyMask(body_, 0.0f, mask_.view());
+    const ImageView<const std::uint8_t> fg = foreground_.level(0);
+    const ImageView<const std::uint8_t> mask = mask_.view();
+    long both = 0, either = 0;
+    for (int y = 0; y < fg.height; ++y) {
+        const std::uint8_t *f = fg.row(y), *m = mask.row(y);
+        for (int x = 0; x < fg.width; ++x) {
+            if (f[x] == kForegroundUnknown) continue;
+            const bool isFg = f[x] >= kForegroundOne / 2, isBody = m[x] != 0;
+            both += isFg && isBody;
+            either += isFg || isBody;
+        }
+    }
+    return either > 0 ? static_cast<float>(both) / static_cast<float>(either) : -1.0f;
+}
+
+void GradientTracker::rememberFrame(bool keyframe)
+{
+    updateVisibility();
+    const float rate = config_.textureRefreshRate;
+    for (int s = 0; s < sampleCount_; ++s) {
+        previousValid_[s] = false;
+        if (!visible_[s]) continue;
+        const SurfaceSample &sample = samples_[s];
+        const Eigen::Vector3d pc = camera_.toCamera(world_.joint[sample.joint].apply(sample.local));
+        Eigen::Vector2d uv;
+        camera_.project(pc, uv);
+        bool ok = true;
+        float values[kMaxPyramidLevels];
+        for (int k = 0; k < pyramid_.levelCount() && ok; ++k) {
+            float gx, gy;
+            ok = sampleWithGradient(pyramid_.level(k), Pyramid::toLevel(static_cast<float>(uv.x()), k),
+                                    Pyramid::toLevel(static_cast<float>(uv.y()), k), values[k], gx, gy);
+            if (k == 0) score_[s] = gx * gx + gy * gy;
+        }
+        if (!ok) {
+            visible_[s] = false;
+            continue;
+        }
+        for (int k = 0; k < pyramid_.levelCount(); ++k) previous_[s][k] = values[k];
+        previousValid_[s] = true;
+        if (!textureValid_[s]) {
+            for (int k = 0; k < pyramid_.levelCount(); ++k) texture_[s][k] = values[k];
+            textureValid_[s] = true;
+        } else if (keyframe) {
+            for (int k = 0; k < pyramid_.levelCount(); ++k) texture_[s][k] += rate * (values[k] - texture_[s][k]);
+        }
+    }
+    if (frame_ > 0) {
+        rasterizeBodyMask(body_, config_.backgroundMarginPx, mask_.view());
+        background_.update(pyramid_.level(0), mask_.view(), config_.backgroundRate, config_.backgroundStillGrey,
+                           config_.backgroundStillFrames);
+    }
+}
+
+void GradientTracker::recover()
+{
+    // Back to the last confident posture, moved so that the model's
+    // silhouette centre sits on the foreground's.
+    const Eigen::Vector3d rootBefore = pose_.translation[layout_.rootJoint()];
+    pose_.rotation[layout_.rootJoint()] = keyframePose_.rotation[layout_.rootJoint()];
+    for (int j = 0; j < skeleton_.jointCount(); ++j)
+        if (layout_.isFree(j)) pose_.rotation[j] = keyframePose_.rotation[j];
+    pose_.translation[layout_.rootJoint()] = rootBefore;
+    forwardKinematics(skeleton_, pose_, world_);
+    body_.update(shape_, world_, camera_);
+    rasterizeBodyMask(body_, 0.0f, mask_.view());
+    const ImageView<const std::uint8_t> fg = foreground_.level(0);
+    double fu = 0, fv = 0, mu = 0, mv = 0;
+    long nf = 0, nm = 0;
+    for (int y = 0; y < fg.height; ++y)
+        for (int x = 0; x < fg.width; ++x) {
+            const std::uint8_t f = fg.at(x, y);
+            if (f != kForegroundUnknown && f >= kForegroundOne / 2) fu += x, fv += y, ++nf;
+            if (mask_.at(x, y)) mu += x, mv += y, ++nm;
+        }
+    if (nf < 20 || nm < 20 || layout_.translationOffset() < 0) return;
+    const int root = layout_.rootJoint();
+    const Eigen::Vector3d rootCam = camera_.toCamera(world_.joint[root].t);
+    const Eigen::Vector3d shiftCam(rootCam.z() * (fu / nf - mu / nm) / camera_.fx,
+                                   rootCam.z() * (fv / nf - mv / nm) / camera_.fy, 0.0);
+    const int parent = skeleton_.joint(root).parent;
+    const Eigen::Vector3d shiftWorld = camera_.R.transpose() * shiftCam;
+    pose_.translation[root] += parent < 0 ? shiftWorld : Eigen::Vector3d(world_.joint[parent].R.transpose() * shiftWorld);
+}
+
+Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackResult &result)
+{
+    ET_TRY(checkFrame(frame));
+    result = TrackResult();
+    ++frame_;
+    result.frame = frame_;
+    ET_TRY(pyramid_.build(frame, config_.levels, config_.presmoothSigma));
+    ET_TRY(foreground_.build(background_, pyramid_.level(0), config_.levels, config_.foregroundLow,
+                             config_.foregroundHigh));
+    selectFeatures();
+    result.features = featureCount_;
+    for (int i = 0; i < featureCount_; ++i) ++result.featuresPerCapsule[features_[i].capsule];
+
+    Pose predicted;
+    predict(predicted);
+    const Pose last = pose_;
+    pose_ = predicted;
+    for (int level = config_.levels - 1; level >= 0; --level)
+        solveLevel(level, config_.iterations[level], predicted, result);
+
+    forwardKinematics(skeleton_, pose_, world_);
+    body_.update(shape_, world_, camera_);
+    float overlap = config_.useSilhouette ? measureOverlap() : -1.0f;
+    if (overlap >= 0 && overlap < config_.lostOverlap) ++failingFrames_;
+    else failingFrames_ = 0;
+    if (failingFrames_ >= config_.lostFrames) {
+        result.lost = true;
+        recover();
+        for (int level = config_.levels - 1; level >= 0; --level)
+            solveLevel(level, 2 * config_.iterations[level], pose_, result);
+        forwardKinematics(skeleton_, pose_, world_);
+        body_.update(shape_, world_, camera_);
+        overlap = measureOverlap();
+        result.recovered = overlap >= config_.lostOverlap;
+        failingFrames_ = 0;
+    }
+    result.silhouetteOverlap = overlap;
+    const bool keyframe = overlap < 0 ? false : overlap >= config_.keyframeOverlap;
+    if (keyframe) keyframePose_ = pose_;
+    previousPose_ = last;
+    rememberFrame(keyframe);
+    return Status::ok();
+}
+
+}  // namespace eigentrack

@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages eigentrack needs (when missing) and
+# configures and builds the release tree. Sourced by demo.sh and test.sh.
+set -euo pipefail
+
+EIGENTRACK_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+EIGENTRACK_BUILD="${EIGENTRACK_BUILD:-$EIGENTRACK_ROOT/build/release}"
+export EIGENTRACK_ROOT EIGENTRACK_BUILD
+
+packages=(g++ cmake make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
+missing=()
+for p in "${packages[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+    echo "setup: installing ${missing[*]}" >&2
+    if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
+fi
+
+cmake -S "$EIGENTRACK_ROOT" -B "$EIGENTRACK_BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$EIGENTRACK_BUILD" -j"$(nproc)"
