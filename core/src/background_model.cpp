@@ -73,6 +73,29 @@ void BackgroundModel::foreground(const ImageView<const float> &frame, float low,
     }
 }
 
+float BackgroundModel::noiseSigma(const ImageView<const float> &frame, int stride) const
+{
+    // Quarter-grey-level bins up to 64 grey levels; larger differences are
+    // foreground and only count towards the total.
+    constexpr int kBins = 256;
+    int histogram[kBins] = {};
+    int total = 0;
+    for (int y = 0; y < height_; y += stride) {
+        const float *in = frame.row(y);
+        const std::uint16_t *b = mean_ + static_cast<std::size_t>(y) * width_;
+        for (int x = 0; x < width_; x += stride) {
+            if (b[x] == kUnseen) continue;
+            const int bin = static_cast<int>(std::fabs(in[x] - b[x] * (1.0f / kScale)) * 4.0f);
+            ++histogram[std::min(bin, kBins - 1)];
+            ++total;
+        }
+    }
+    if (total == 0) return 0.0f;
+    int seen = 0, bin = 0;
+    while (bin < kBins - 1 && 2 * (seen + histogram[bin]) < total) seen += histogram[bin++];
+    return 1.4826f * (bin + 0.5f) / 4.0f;
+}
+
 float BackgroundModel::coverage() const
 {
     const std::size_t n = static_cast<std::size_t>(width_) * height_;

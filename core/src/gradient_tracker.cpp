@@ -87,6 +87,17 @@ Status GradientTracker::checkFrame(const ImageView<const std::uint8_t> &frame) c
     return Status::ok();
 }
 
+Status GradientTracker::buildForeground()
+{
+    // Thresholds follow the measured noise, so that a noisy camera does not
+    // turn the background into foreground, and a clean one keeps the
+    // antialiased edge pixels on the right side of one half.
+    const float sigma = background_.noiseSigma(pyramid_.level(0));
+    const float low = std::max(config_.foregroundLow, 3.0f * sigma);
+    const float high = low + std::max(config_.foregroundRamp, 3.0f * sigma);
+    return foreground_.build(background_, pyramid_.level(0), config_.levels, low, high);
+}
+
 Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, const Pose &initialPose)
 {
     ET_TRY(checkFrame(frame));
@@ -100,8 +111,7 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     ET_TRY(background_.reset(camera_.width, camera_.height));
     rasterizeBodyMask(body_, config_.initialBackgroundMarginPx, mask_.view());
     background_.initialize(pyramid_.level(0), mask_.view());
-    ET_TRY(foreground_.build(background_, pyramid_.level(0), config_.levels, config_.foregroundLow,
-                             config_.foregroundHigh));
+    ET_TRY(buildForeground());
     rememberFrame(true);
     return Status::ok();
 }
@@ -127,8 +137,8 @@ void GradientTracker::updateVisibility()
     for (int s = 0; s < sampleCount_; ++s) {
         const SurfaceSample &sample = samples_[s];
         const RigidTransform &frame = world_.joint[sample.joint];
-        const Eigen::Vector3d pc = camera_.toCamera(frame.apply(sample.local));
-        const Eigen::Vector3d n = Rc * (frame.R * sample.normal);
+        const Eigen::Vector3d pc = camera_.toCamera(frame.apply(sample.local.cast<double>()));
+        const Eigen::Vector3d n = Rc * (frame.R * sample.normal.cast<double>());
         visible_[s] = false;
         const double dist = pc.norm();
         if (pc.z() <= 1e-6 || -n.dot(pc) < config_.minFacing * dist) continue;
@@ -250,10 +260,21 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
     const double s = 1.0 / (1 << level);
     const Eigen::Matrix3d RcT = camera_.R.transpose();
     int sampled = 0;
+    // A limb thinner than a couple of pixels at this level is a blend of
+    // body and background there: it says where the background is, not where
+    // the limb went.
+    bool thick[kMaxCapsules];
+    for (int c = 0; c < shape_.count; ++c) {
+        Eigen::Vector2d a, b;
+        double radiusPx;
+        body_.stadium(c, a, b, radiusPx);
+        thick[c] = radiusPx * s >= config_.minRadiusPx;
+    }
     for (int i = 0; i < featureCount_; ++i) {
         const Feature &f = features_[i];
         sampled_[i] = false;
-        const Eigen::Vector3d p = world_.joint[f.joint].apply(samples_[f.sample].local);
+        if (!thick[f.capsule]) continue;
+        const Eigen::Vector3d p = world_.joint[f.joint].apply(samples_[f.sample].local.cast<double>());
         const Eigen::Vector3d pc = camera_.toCamera(p);
         Eigen::Vector2d uv;
         if (!camera_.project(pc, uv)) continue;
@@ -328,76 +349,192 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
     return sampled;
 }
 
+bool GradientTracker::addContourPoint(int level, int capsule, const Eigen::Vector3d &pc, const Eigen::Vector3d &centre)
+{
+    if (contourCount_ >= kMaxContourPoints) return false;
+    Eigen::Vector2d u0, uc;
+    if (!camera_.project(pc, u0) || !camera_.project(centre, uc) || !camera_.isInside(u0, 3.0)) return false;
+    Eigen::Vector2d n = u0 - uc;  // outward image normal of the silhouette there
+    if (n.norm() < 1e-6) return false;
+    n.normalize();
+    if (body_.isOccluded(pc, capsule)) return false;
+    // The edge is a body/background edge only if no capsule lies just outside.
+    const Eigen::Vector2d outside = u0 + (2.0 * (1 << level)) * n;
+    if (body_.coversPixel(outside.x(), outside.y(), -1)) return false;
+
+    // The silhouette is where the foreground ends: the last crossing from
+    // foreground to background along the outward normal. (The nearest
+    // crossing would often be a hole where the body's texture happens to
+    // match the background behind it.)
+    const ImageView<const std::uint8_t> fg = foreground_.level(level);
+    const float range = config_.edgeSearchPx, step = 0.5f;
+    const float uk = Pyramid::toLevel(static_cast<float>(u0.x()), level);
+    const float vk = Pyramid::toLevel(static_cast<float>(u0.y()), level);
+    const float nx = static_cast<float>(n.x()), ny = static_cast<float>(n.y());
+    float prev = 0, best = NAN;
+    bool havePrev = false;
+    for (float t = -range; t <= range + 1e-4f; t += step) {
+        // Unseen background inside the model edge is the body hiding it;
+        // outside, it says nothing.
+        float f;
+        if (!sampleForeground(fg, uk + t * nx, vk + t * ny, f, t <= 0 ? 1.0f : -1.0f)) return false;
+        if (havePrev && prev >= 0.5f && f < 0.5f) best = t - step + step * (prev - 0.5f) / std::max(prev - f, 1e-6f);
+        prev = f;
+        havePrev = true;
+    }
+    if (std::isnan(best)) return false;
+    const double s = 1.0 / (1 << level);
+    const Eigen::Matrix3d RcT = camera_.R.transpose();
+    const Eigen::Matrix<double, 2, 3> Jp = s * camera_.projectionJacobian(pc);
+    contourWorld_[contourCount_] = RcT * (pc - camera_.t);
+    contourCoupling_[contourCount_] = RcT * (Jp.transpose() * n);
+    contourResidual_[contourCount_] = -best;
+    contourJoint_[contourCount_] = shape_.capsules[capsule].joint;
+    ++contourCount_;
+    return true;
+}
+
 int GradientTracker::buildContourRows(int level)
 {
     contourCount_ = 0;
     if (!config_.useSilhouette) return 0;
-    const ImageView<const std::uint8_t> fg = foreground_.level(level);
-    const double s = 1.0 / (1 << level);
-    const Eigen::Matrix3d RcT = camera_.R.transpose();
-    const float range = config_.edgeSearchPx, step = 0.5f;
-    for (int ci = 0; ci < body_.capsuleCount() && contourCount_ < kMaxContourPoints; ++ci) {
+    for (int ci = 0; ci < body_.capsuleCount(); ++ci) {
         const CapsuleGeometry &g = body_.capsule(ci);
+        if (!body_.bounds(ci).inFront) continue;
         const Eigen::Vector3d axis = g.b - g.a;
-        if (axis.norm() < 1e-6 || !body_.bounds(ci).inFront) continue;
-        const Eigen::Vector3d d = axis.normalized();
-        const int joint = shape_.capsules[ci].joint;
-        for (int k = 0; k < config_.contourPerCapsule; ++k) {
-            const Eigen::Vector3d m = g.a + (k + 0.5) / config_.contourPerCapsule * axis;
-            const Eigen::Vector3d sideDir = d.cross(m);
-            if (sideDir.norm() < 1e-9) continue;
-            const Eigen::Vector3d side = sideDir.normalized();
-            Eigen::Vector2d um;
-            if (!camera_.project(m, um)) continue;
-            for (int sign = -1; sign <= 1 && contourCount_ < kMaxContourPoints; sign += 2) {
-                const Eigen::Vector3d pc = m + sign * g.radius * side;
-                Eigen::Vector2d u0;
-                if (!camera_.project(pc, u0) || !camera_.isInside(u0, 3.0)) continue;
-                Eigen::Vector2d n = u0 - um;
-                if (n.norm() < 1e-6) continue;
-                n.normalize();
-                if (body_.isOccluded(pc, ci)) continue;
-                const Eigen::Vector2d outside = u0 + (2.0 * (1 << level)) * n;
-                if (body_.coversPixel(outside.x(), outside.y(), -1)) continue;
-                // Foreground crossing (inside → outside) nearest the model edge.
-                const float uk = Pyramid::toLevel(static_cast<float>(u0.x()), level);
-                const float vk = Pyramid::toLevel(static_cast<float>(u0.y()), level);
-                const float nx = static_cast<float>(n.x()), ny = static_cast<float>(n.y());
-                float prev = 0, best = NAN;
-                bool havePrev = false, unknown = false;
-                for (float t = -range; t <= range + 1e-4f; t += step) {
-                    // Unseen background inside the model edge is the body
-                    // hiding it; outside, it says nothing.
-                    float f;
-                    if (!sampleForeground(fg, uk + t * nx, vk + t * ny, f, t <= 0 ? 1.0f : -1.0f)) {
-                        unknown = true;
-                        break;
-                    }
-                    if (havePrev && prev >= 0.5f && f < 0.5f) {
-                        const float crossing = t - step + step * (prev - 0.5f) / std::max(prev - f, 1e-6f);
-                        if (std::isnan(best) || std::fabs(crossing) < std::fabs(best)) best = crossing;
-                    }
-                    prev = f;
-                    havePrev = true;
-                }
-                if (unknown || std::isnan(best)) continue;
-                const Eigen::Matrix<double, 2, 3> Jp = s * camera_.projectionJacobian(pc);
-                contourWorld_[contourCount_] = RcT * (pc - camera_.t);
-                contourCoupling_[contourCount_] = RcT * (Jp.transpose() * n);
-                contourResidual_[contourCount_] = -best;
-                contourJoint_[contourCount_] = joint;
-                ++contourCount_;
+        const double length = axis.norm();
+        const Eigen::Vector3d d = length > 1e-9 ? Eigen::Vector3d(axis / length) : Eigen::Vector3d::UnitY();
+        // Sides of the cylinder: perpendicular to the axis and the view ray.
+        if (length > 1e-6) {
+            for (int k = 0; k < config_.contourPerCapsule; ++k) {
+                const Eigen::Vector3d m = g.a + (k + 0.5) / config_.contourPerCapsule * axis;
+                const Eigen::Vector3d sideDir = d.cross(m);
+                if (sideDir.norm() < 1e-9) continue;
+                const Eigen::Vector3d side = sideDir.normalized();
+                addContourPoint(level, ci, m + g.radius * side, m);
+                addContourPoint(level, ci, m - g.radius * side, m);
             }
         }
+        // Tips of the two caps (head top, feet, hands): the extreme point
+        // along the axis, seen from the camera. They measure length, and so
+        // depth, which the sides cannot.
+        for (int end = 0; end < 2; ++end) {
+            const Eigen::Vector3d centre = end ? g.b : g.a;
+            const Eigen::Vector3d out = end ? d : Eigen::Vector3d(-d);
+            const Eigen::Vector3d view = centre.normalized();
+            const Eigen::Vector3d w = out - out.dot(view) * view;
+            if (w.norm() < 0.3) continue;  // the axis points at the camera: no tip
+            addContourPoint(level, ci, centre + g.radius * w.normalized(), centre);
+        }
     }
-    for (int i = 0; i < contourCount_; ++i) scratch_[i] = std::fabs(contourResidual_[i]);
-    const float sigma = std::max(config_.minSigmaEdgePx, 1.4826f * medianOf(scratch_, contourCount_));
+    float *absResidual = scratch_;
+    for (int i = 0; i < contourCount_; ++i) absResidual[i] = std::fabs(contourResidual_[i]);
+    const float sigma = std::max(config_.minSigmaEdgePx, 1.4826f * medianOf(absResidual, contourCount_));
     const float scale = config_.silhouetteEquivalentGradient;
     const float weight = config_.silhouetteWeight * scale * scale;
     for (int i = 0; i < contourCount_; ++i)
         accumulate(contourJoint_[i], contourWorld_[i], contourCoupling_[i], contourResidual_[i],
                    weight * robustWeight(contourResidual_[i], sigma));
     return contourCount_;
+}
+
+int GradientTracker::buildAttractionRows(int level)
+{
+    if (!config_.useSilhouette || config_.attractionWeight <= 0) return 0;
+    // Candidate silhouette points of every visible capsule side, whatever
+    // lies next to them: a limb that the model put on top of another part
+    // must still be able to reach the foreground it left unexplained.
+    struct Candidate {
+        Eigen::Vector3d pc;
+        Eigen::Vector2f u, n;
+        int capsule;
+        float sum;
+        int count;
+    };
+    Candidate candidates[kMaxContourPoints];
+    int count = 0;
+    const float s = 1.0f / (1 << level);
+    for (int ci = 0; ci < body_.capsuleCount() && count < kMaxContourPoints; ++ci) {
+        const CapsuleGeometry &g = body_.capsule(ci);
+        const Eigen::Vector3d axis = g.b - g.a;
+        if (!body_.bounds(ci).inFront || axis.norm() < 1e-6) continue;
+        const Eigen::Vector3d d = axis.normalized();
+        for (int k = 0; k < config_.contourPerCapsule && count < kMaxContourPoints - 1; ++k) {
+            const Eigen::Vector3d m = g.a + (k + 0.5) / config_.contourPerCapsule * axis;
+            const Eigen::Vector3d sideDir = d.cross(m);
+            if (sideDir.norm() < 1e-9) continue;
+            Eigen::Vector2d um;
+            if (!camera_.project(m, um)) continue;
+            for (int sign = -1; sign <= 1; sign += 2) {
+                const Eigen::Vector3d pc = m + sign * g.radius * sideDir.normalized();
+                Eigen::Vector2d u0;
+                if (!camera_.project(pc, u0) || (u0 - um).norm() < 1e-6 || body_.isOccluded(pc, ci)) continue;
+                Candidate &c = candidates[count++];
+                c.pc = pc;
+                c.u = Eigen::Vector2f(Pyramid::toLevel(static_cast<float>(u0.x()), level),
+                                      Pyramid::toLevel(static_cast<float>(u0.y()), level));
+                c.n = (u0 - um).normalized().cast<float>();
+                c.capsule = ci;
+                c.sum = 0;
+                c.count = 0;
+            }
+        }
+    }
+    if (count == 0) return 0;
+
+    // Foreground the model does not cover pulls the nearest silhouette
+    // point outward by its distance along that point's normal.
+    const ImageView<const std::uint8_t> fg = foreground_.level(level);
+    ImageView<std::uint8_t> covered(mask_.view().data, fg.width, fg.height);
+    rasterizeBodyMask(body_, 0.0f, ImageView<std::uint8_t>(mask_.view().data, camera_.width, camera_.height));
+    const float range = config_.attractionRangePx;
+    const int step = 1;
+    for (int y = 0; y < fg.height; y += step) {
+        const std::uint8_t *row = fg.row(y);
+        for (int x = 0; x < fg.width; x += step) {
+            if (row[x] == kForegroundUnknown || row[x] < kForegroundOne / 2) continue;
+            // Coverage from the level-0 mask at this pixel's centre.
+            const int x0 = std::clamp(static_cast<int>(Pyramid::fromLevel(static_cast<float>(x), level) + 0.5f), 0,
+                                      camera_.width - 1);
+            const int y0 = std::clamp(static_cast<int>(Pyramid::fromLevel(static_cast<float>(y), level) + 0.5f), 0,
+                                      camera_.height - 1);
+            if (mask_.at(x0, y0)) continue;
+            int best = -1;
+            float bestDistance = range;
+            for (int c = 0; c < count; ++c) {
+                const float dx = x - candidates[c].u.x(), dy = y - candidates[c].u.y();
+                // Only points whose outward normal faces the pixel.
+                const float along = dx * candidates[c].n.x() + dy * candidates[c].n.y();
+                if (along <= 0) continue;
+                const float distance = std::sqrt(dx * dx + dy * dy);
+                if (distance < bestDistance) {
+                    bestDistance = distance;
+                    best = c;
+                }
+            }
+            if (best < 0) continue;
+            const float dx = x - candidates[best].u.x(), dy = y - candidates[best].u.y();
+            candidates[best].sum += dx * candidates[best].n.x() + dy * candidates[best].n.y();
+            ++candidates[best].count;
+        }
+    }
+    const Eigen::Matrix3d RcT = camera_.R.transpose();
+    const float scale = config_.silhouetteEquivalentGradient;
+    int rows = 0;
+    for (int c = 0; c < count; ++c) {
+        const Candidate &cand = candidates[c];
+        if (cand.count == 0) continue;
+        // The mean outward distance of the unexplained pixels it is nearest
+        // to, weighted by how many there are (relative to a limb's width).
+        const float distance = cand.sum / cand.count;
+        const float weight = config_.attractionWeight * scale * scale * std::min(1.0f, cand.count * s * s / 4.0f);
+        const Eigen::Matrix<double, 2, 3> Jp = s * camera_.projectionJacobian(cand.pc);
+        const Eigen::Vector3d coupling = RcT * (Jp.transpose() * cand.n.cast<double>());
+        accumulate(shape_.capsules[cand.capsule].joint, RcT * (cand.pc - camera_.t), coupling, -distance,
+                   weight * robustWeight(distance, 2.0f));
+        ++rows;
+    }
+    return rows;
 }
 
 void GradientTracker::addPriorRows(const Pose &predicted)
@@ -471,15 +608,21 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         blockJoint_ = -1;
         float sigma = 0;
         const int points = buildImageRows(level, sigma);
-        const int contour = buildContourRows(level);
+        const int contour = buildContourRows(level) + buildAttractionRows(level);
         flushBlock();
         if (level == 0) {
             result.residualGrey = sigma;
             result.contourPoints = contour;
         }
         if (points + contour < 3) break;
+        // Levenberg–Marquardt: λ·diag(A), plus a floor relative to the mean
+        // information so that a parameter the image says nothing about
+        // (a hidden hand) stays where it is instead of following round-off.
+        double meanInfo = 0;
+        for (int p = 0; p < n; ++p) meanInfo += A_(p, p);
+        meanInfo = std::max(meanInfo / n, 1e-12);
         addPriorRows(predicted);
-        for (int p = 0; p < n; ++p) A_(p, p) += config_.damping * A_(p, p) + 1e-9;
+        for (int p = 0; p < n; ++p) A_(p, p) += config_.damping * A_(p, p) + config_.dampingFloor * meanInfo;
         PoseVector delta = A_.ldlt().solve(b_);
         if (!delta.allFinite()) break;
         // Trust region: no joint turns, and the body does not move, further
@@ -521,7 +664,7 @@ void GradientTracker::rememberFrame(bool keyframe)
         previousValid_[s] = false;
         if (!visible_[s]) continue;
         const SurfaceSample &sample = samples_[s];
-        const Eigen::Vector3d pc = camera_.toCamera(world_.joint[sample.joint].apply(sample.local));
+        const Eigen::Vector3d pc = camera_.toCamera(world_.joint[sample.joint].apply(sample.local.cast<double>()));
         Eigen::Vector2d uv;
         camera_.project(pc, uv);
         bool ok = true;
@@ -590,8 +733,7 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
     ++frame_;
     result.frame = frame_;
     ET_TRY(pyramid_.build(frame, config_.levels, config_.presmoothSigma));
-    ET_TRY(foreground_.build(background_, pyramid_.level(0), config_.levels, config_.foregroundLow,
-                             config_.foregroundHigh));
+    ET_TRY(buildForeground());
     selectFeatures();
     result.features = featureCount_;
     for (int i = 0; i < featureCount_; ++i) ++result.featuresPerCapsule[features_[i].capsule];

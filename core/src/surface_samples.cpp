@@ -30,10 +30,10 @@ Status generateSurfaceSamples(const BodyShape &shape, double spacing, SurfaceSam
         auto add = [&](const Eigen::Vector3d &centre, const Eigen::Vector3d &normal) -> bool {
             if (count >= capacity) return false;
             SurfaceSample &s = out[count++];
-            s.capsule = ci;
-            s.joint = c.joint;
-            s.normal = normal;
-            s.local = centre + c.radius * normal;
+            s.capsule = static_cast<std::int16_t>(ci);
+            s.joint = static_cast<std::int16_t>(c.joint);
+            s.normal = normal.cast<float>();
+            s.local = (centre + c.radius * normal).cast<float>();
             return true;
         };
         bool ok = true;

@@ -45,6 +45,54 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
     if (cl.flagSet("no-motion-prior")) config.useMotionPrior = false;
     if (cl.flagSet("no-joint-limits")) config.useJointLimits = false;
     if (cl.flagSet("no-temporal")) config.useTemporal = false;
+    // --set name=value for the numeric fields of TrackerConfig.
+    struct Field {
+        const char *name;
+        float *f;
+        int *i;
+    };
+    const Field fields[] = {
+        {"temporal_weight", &config.temporalWeight, nullptr},
+        {"texture_weight", &config.textureWeight, nullptr},
+        {"texture_refresh_rate", &config.textureRefreshRate, nullptr},
+        {"silhouette_weight", &config.silhouetteWeight, nullptr},
+        {"silhouette_equivalent_gradient", &config.silhouetteEquivalentGradient, nullptr},
+        {"edge_search_px", &config.edgeSearchPx, nullptr},
+        {"attraction_weight", &config.attractionWeight, nullptr},
+        {"attraction_range_px", &config.attractionRangePx, nullptr},
+        {"velocity_damping", &config.velocityDamping, nullptr},
+        {"motion_prior_weight", &config.motionPriorWeight, nullptr},
+        {"joint_limit_weight", &config.jointLimitWeight, nullptr},
+        {"robust_k", &config.robustK, nullptr},
+        {"damping", &config.damping, nullptr},
+        {"damping_floor", &config.dampingFloor, nullptr},
+        {"max_rotation_step", &config.maxRotationStep, nullptr},
+        {"min_radius_px", &config.minRadiusPx, nullptr},
+        {"min_facing", &config.minFacing, nullptr},
+        {"presmooth_sigma", &config.presmoothSigma, nullptr},
+        {"foreground_low", &config.foregroundLow, nullptr},
+        {"foreground_ramp", &config.foregroundRamp, nullptr},
+        {"iterations0", nullptr, &config.iterations[0]},
+        {"iterations1", nullptr, &config.iterations[1]},
+        {"iterations2", nullptr, &config.iterations[2]},
+        {"iterations3", nullptr, &config.iterations[3]},
+        {"contour_per_capsule", nullptr, &config.contourPerCapsule},
+        {"min_features_per_capsule", nullptr, &config.minFeaturesPerCapsule},
+    };
+    for (const std::string &assignment : cl.getAll("set")) {
+        const auto eq = assignment.find('=');
+        const std::string name = assignment.substr(0, eq);
+        const Field *field = nullptr;
+        for (const Field &f : fields)
+            if (name == f.name) field = &f;
+        if (eq == std::string::npos || !field) throw std::runtime_error("--set: unknown tracker setting '" + name + "'");
+        char *end = nullptr;
+        const std::string value = assignment.substr(eq + 1);
+        const double v = std::strtod(value.c_str(), &end);
+        if (value.empty() || *end) throw std::runtime_error("--set " + name + ": '" + value + "' is not a number");
+        if (field->f) *field->f = static_cast<float>(v);
+        else *field->i = static_cast<int>(v);
+    }
     if (cl.has("features")) config.maxFeatures = cl.getInt("features");
     if (cl.has("levels")) config.levels = cl.getInt("levels");
     return config;
@@ -186,6 +234,7 @@ int track(int argc, char **argv)
         .option("limit-margin-deg", "margin around the training range of each joint", "10")
         .option("fixed", "comma-separated joints to keep at their initial rotation")
         .option("features", "feature points per frame")
+        .option("set", "NAME=VALUE: a numeric tracker setting (docs/tracker.md; repeatable)")
         .option("levels", "pyramid levels")
         .option("max-frames", "stop after this many frames")
         .flag("no-texture", "disable the texture-memory (drift) term")

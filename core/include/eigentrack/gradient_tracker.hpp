@@ -47,6 +47,7 @@ struct TrackerConfig {
     int minFeaturesPerCapsule = 6;  // every visible segment keeps some points
     float sampleSpacing = 1.0f / 45;  // candidate spacing, as a fraction of body height
     float minFacing = 0.2f;         // cos(normal, view ray) below which a point is too grazing
+    float minRadiusPx = 1.5f;       // capsules thinner than this (at a level) give no brightness rows there
 
     // Terms of the normal equations.
     bool useTemporal = true;   // brightness constancy against the previous frame
@@ -59,6 +60,8 @@ struct TrackerConfig {
     float silhouetteEquivalentGradient = 12.0f;  // grey levels per pixel that one pixel of edge error counts as
     int contourPerCapsule = 10;  // axial positions per capsule (×2 sides)
     float edgeSearchPx = 4.0f;   // search range along the normal at each level
+    float attractionWeight = 0.5f;   // foreground the model leaves unexplained pulls the nearest silhouette
+    float attractionRangePx = 8.0f;  // how far (at each level) unexplained foreground reaches
     bool useMotionPrior = true;
     float velocityDamping = 0.6f;  // predicted velocity = damping × last velocity
     float motionPriorWeight = 0.02f;  // relative to the mean information of the image terms
@@ -70,11 +73,15 @@ struct TrackerConfig {
     float minSigmaGrey = 2.0f;       // noise floor of the robust scale (grey levels)
     float minSigmaEdgePx = 0.5f;
     float damping = 1e-2f;           // Levenberg–Marquardt λ, relative to diag(A)
+    float dampingFloor = 1e-2f;      // and at least this fraction of the mean diagonal
     float maxRotationStep = 0.2f;    // rad per iteration and joint
     float maxTranslationStepFraction = 0.05f;  // of body height per iteration
 
-    float foregroundLow = 8.0f;      // grey-level difference below which a pixel is background
-    float foregroundHigh = 24.0f;    // above which it is foreground
+    // Foreground probability rises from 0 at `low` grey levels of difference
+    // from the background to 1 at low + ramp, with low ≥ 3σ and ramp ≥ 3σ of
+    // the measured noise.
+    float foregroundLow = 3.0f;
+    float foregroundRamp = 6.0f;
     float backgroundRate = 0.05f;
     float backgroundStillGrey = 6.0f;  // a pixel is still when it changes less than this per frame
     int backgroundStillFrames = 2;     // still frames before an unseen pixel is learnt
@@ -82,7 +89,7 @@ struct TrackerConfig {
     // as foreground, so this band biases silhouettes outward until the body
     // moves: keep it to the antialiased edge.
     float backgroundMarginPx = 1.0f;
-    float initialBackgroundMarginPx = 1.5f;
+    float initialBackgroundMarginPx = 0.5f;
 
     float lostOverlap = 0.3f;        // silhouette IoU below which tracking is failing
     int lostFrames = 4;              // consecutive failing frames that declare loss
@@ -141,12 +148,15 @@ private:
     };
 
     Status checkFrame(const ImageView<const std::uint8_t> &frame) const;
+    Status buildForeground();
     void predict(Pose &predicted) const;
     void updateVisibility();
     void selectFeatures();
     void solveLevel(int level, int iterations, const Pose &predicted, TrackResult &result);
     int buildImageRows(int level, float &sigmaOut);
     int buildContourRows(int level);
+    int buildAttractionRows(int level);
+    bool addContourPoint(int level, int capsule, const Eigen::Vector3d &pCamera, const Eigen::Vector3d &centre);
     void addPriorRows(const Pose &predicted);
     void accumulate(int joint, const Eigen::Vector3d &pWorld, const Eigen::Vector3d &coupling, float residual,
                     float weight);

@@ -3,16 +3,19 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 
 #include "eigentrack/shape.hpp"
 
 namespace eigentrack {
 
+// Single precision: thousands of these live in the tracker, and a body
+// point needs no more than float's 1e-7 relative accuracy.
 struct SurfaceSample {
-    int capsule = -1;
-    int joint = -1;
-    Eigen::Vector3d local = Eigen::Vector3d::Zero();   // in the joint's frame
-    Eigen::Vector3d normal = Eigen::Vector3d::Zero();  // outward, joint frame
+    std::int16_t capsule = -1;
+    std::int16_t joint = -1;
+    Eigen::Vector3f local = Eigen::Vector3f::Zero();   // in the joint's frame
+    Eigen::Vector3f normal = Eigen::Vector3f::Zero();  // outward, joint frame
 };
 
 // Samples every capsule with points about `spacing` apart (skeleton units):

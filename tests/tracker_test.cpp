@@ -1,0 +1,348 @@
+// The gradient tracker end to end on rendered frames of real motion (CMU
+// 131_01): recovery of a small known pose change in one step, accuracy over
+// a short clip, and behaviour on frames it cannot use.
+#include "eigentrack/gradient_tracker.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "eigentrack/host/evaluation.hpp"
+#include "eigentrack/host/framing.hpp"
+#include "eigentrack/host/motion.hpp"
+#include "eigentrack/host/renderer.hpp"
+#include "eigentrack/pose.hpp"
+#include "test_data.hpp"
+
+namespace eigentrack {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+constexpr int kWidth = 320, kHeight = 240;
+
+const host::Motion &cmuWalk()
+{
+    static const host::Motion motion = host::loadMotion(test::dataPath("cmu/131_01.bvh"));
+    return motion;
+}
+
+// Geodesic angle between two rotations, degrees.
+double angleBetweenDeg(const Eigen::Quaterniond &a, const Eigen::Quaterniond &b)
+{
+    return logRotation(a.inverse() * b).norm() / kDeg;
+}
+
+bool isFinite(const Skeleton &skeleton, const Pose &pose)
+{
+    for (int j = 0; j < skeleton.jointCount(); ++j) {
+        if (!pose.translation[j].allFinite() || !pose.rotation[j].coeffs().allFinite()) return false;
+        if (std::abs(pose.rotation[j].norm() - 1.0) > 1e-6) return false;
+    }
+    return true;
+}
+
+// Everything a tracking run needs besides the frames. The tracker is
+// megabytes: it lives on the heap.
+struct Scene {
+    Skeleton skeleton;
+    BodyShape shape;
+    Camera camera;
+    ParameterLayout layout;
+    std::unique_ptr<GradientTracker> tracker = std::make_unique<GradientTracker>();
+};
+
+// A scene whose camera frames `motion` (the body's skeleton and capsules).
+void makeScene(const host::Motion &motion, const host::FramingOptions &framing, Scene &scene)
+{
+    scene.skeleton = motion.skeleton;
+    scene.shape = defaultShape(scene.skeleton);
+    scene.camera = host::frameCameraForMotion(scene.shape, motion, kWidth, kHeight, framing);
+    Expected<ParameterLayout> layout = ParameterLayout::create(scene.skeleton);
+    ASSERT_TRUE(layout.isOk()) << layout.status().message();
+    scene.layout = *layout;
+}
+
+void configure(Scene &scene, const TrackerConfig &config)
+{
+    const Status st =
+        scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
+    ASSERT_TRUE(st.isOk()) << st.message();
+}
+
+ImageView<const std::uint8_t> view(const std::vector<std::uint8_t> &luma)
+{
+    return ImageView<const std::uint8_t>(luma.data(), kWidth, kHeight);
+}
+
+Pose poseOfFrame(const host::Motion &motion, int frame)
+{
+    Pose pose = Pose::rest(motion.skeleton);
+    poseFromChannels(motion.skeleton, motion.frames[frame].data(), pose);
+    return pose;
+}
+
+// ---------------------------------------------------------------------------
+// Single-frame recovery: the person stands still in frame 0 (pose θ), then
+// three limb joints turn by 2–4° each (θ + δ). One tracking step has to find δ.
+
+// Limb joints with capsules large enough in the image (~150 px person) for
+// their rotation to be observable.
+const char *const kLimbJoints[] = {"LeftHip",      "RightHip",      "LeftKnee",  "RightKnee",
+                                   "LeftShoulder", "RightShoulder", "LeftElbow", "RightElbow"};
+
+struct Perturbation {
+    int joint;
+    Eigen::Vector3d axis;
+    double angleDeg;
+};
+
+std::vector<Perturbation> randomPerturbations(const Skeleton &skeleton, std::uint32_t seed)
+{
+    std::mt19937 random(seed);
+    std::vector<int> candidates;
+    for (const char *name : kLimbJoints) candidates.push_back(skeleton.find(name));
+    std::shuffle(candidates.begin(), candidates.end(), random);
+    std::normal_distribution<double> gaussian;
+    std::uniform_real_distribution<double> angle(2.0, 4.0);
+    std::vector<Perturbation> result;
+    for (int i = 0; i < 3; ++i) {
+        Eigen::Vector3d axis(gaussian(random), gaussian(random), gaussian(random));
+        result.push_back({candidates[i], axis.normalized(), angle(random)});
+    }
+    return result;
+}
+
+// How often the frame showing θ + δ is tracked. Each step is one frame's
+// worth of coarse-to-fine Gauss-Newton; repeating the same frame lets the
+// texture and silhouette terms, which compare with the first frame and the
+// background rather than with the previous step, finish what the first step
+// started (the frame-to-frame term sees no change after the first step).
+constexpr int kRecoverySteps = 3;
+constexpr double kRecoveryToleranceDeg = 0.5;
+
+// The angle between the estimate and the truth at every free joint after
+// each tracking step of `moved`, the tracker initialised on `still` with
+// `before`. Prints a line per step (worst perturbed and unperturbed joint)
+// so that a failure shows whether the estimate converges or drifts.
+std::vector<std::vector<double>> trackSameFrame(Scene &scene, const Pose &before, const Pose &after,
+                                                const bool *perturbed, const char *label)
+{
+    host::RenderOptions options;
+    options.noiseSigma = 1;
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera, options);
+    std::vector<std::uint8_t> still, moved;
+    renderer.render(before, 0, still);
+    renderer.render(after, 1, moved);  // another noise realisation, even when after == before
+
+    std::vector<std::vector<double>> errors;
+    const Status init = scene.tracker->initialize(view(still), before);
+    EXPECT_TRUE(init.isOk()) << init.message();
+    if (!init.isOk()) return errors;
+    for (int step = 0; step < kRecoverySteps; ++step) {
+        TrackResult result;
+        const Status st = scene.tracker->track(view(moved), result);
+        EXPECT_TRUE(st.isOk()) << st.message();
+        if (!st.isOk()) return errors;
+        std::vector<double> error(scene.skeleton.jointCount(), 0.0);
+        int worstPerturbed = -1, worstUnperturbed = -1;
+        for (int j = 0; j < scene.skeleton.jointCount(); ++j) {
+            if (!scene.layout.isFree(j)) continue;
+            error[j] = angleBetweenDeg(scene.tracker->pose().rotation[j], after.rotation[j]);
+            int &worst = perturbed[j] ? worstPerturbed : worstUnperturbed;
+            if (worst < 0 || error[j] > error[worst]) worst = j;
+        }
+        std::printf("%s step %d: worst perturbed %s %.3f deg, worst unperturbed %s %.3f deg; "
+                    "%d features, IoU %.3f\n",
+                    label, step + 1, worstPerturbed >= 0 ? scene.skeleton.joint(worstPerturbed).name : "-",
+                    worstPerturbed >= 0 ? error[worstPerturbed] : 0.0,
+                    worstUnperturbed >= 0 ? scene.skeleton.joint(worstUnperturbed).name : "-",
+                    worstUnperturbed >= 0 ? error[worstUnperturbed] : 0.0, result.features,
+                    result.silhouetteOverlap);
+        errors.push_back(error);
+    }
+    return errors;
+}
+
+// The person of frame 0 of 131_01, 3.5 m away and about 150 px tall, seen
+// by a camera level with the middle of the body (so that the feet are in
+// view), tracked without the motion prior: one step has no velocity to
+// predict from, and joint limits are not given.
+void makeStillScene(Scene &scene, Pose &pose)
+{
+    host::Motion still = cmuWalk();
+    still.frames.resize(1);
+    host::FramingOptions framing;
+    framing.distanceMm = 3500;
+    framing.personHeightPx = 150;
+    framing.heightMm = 900;
+    ASSERT_NO_FATAL_FAILURE(makeScene(still, framing, scene));
+    TrackerConfig config;
+    config.useMotionPrior = false;
+    ASSERT_NO_FATAL_FAILURE(configure(scene, config));
+    pose = poseOfFrame(still, 0);
+}
+
+class SingleFrameRecovery : public ::testing::TestWithParam<std::uint32_t> {};
+
+TEST_P(SingleFrameRecovery, RecoversThreeSmallLimbRotationsWithinHalfADegree)
+{
+    Scene scene;
+    Pose before;
+    ASSERT_NO_FATAL_FAILURE(makeStillScene(scene, before));
+    Pose after = before;
+    const std::vector<Perturbation> perturbations = randomPerturbations(scene.skeleton, GetParam());
+    bool perturbed[kMaxJoints] = {};
+    for (const Perturbation &p : perturbations) {
+        after.rotation[p.joint] = (after.rotation[p.joint] * expRotation(p.angleDeg * kDeg * p.axis)).normalized();
+        perturbed[p.joint] = true;
+        std::printf("seed %u: %s turned %.2f deg\n", GetParam(), scene.skeleton.joint(p.joint).name, p.angleDeg);
+    }
+    const std::string label = "seed " + std::to_string(GetParam());
+    const std::vector<std::vector<double>> errors = trackSameFrame(scene, before, after, perturbed, label.c_str());
+    ASSERT_EQ(errors.size(), static_cast<std::size_t>(kRecoverySteps));
+    for (int j = 0; j < scene.skeleton.jointCount(); ++j) {
+        if (!scene.layout.isFree(j)) continue;
+        EXPECT_LT(errors.back()[j], kRecoveryToleranceDeg)
+            << scene.skeleton.joint(j).name << (perturbed[j] ? " (perturbed)" : " (not perturbed)");
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, SingleFrameRecovery, ::testing::Values(1u, 2u, 3u, 4u, 5u));
+
+// The baseline of the test above: nothing moves, only the sensor noise
+// differs. Whatever a joint moves here is bias of the tracker itself.
+TEST(SingleFrameRecoveryBaseline, UnchangedFrameLeavesEveryJointWithinHalfADegree)
+{
+    Scene scene;
+    Pose pose;
+    ASSERT_NO_FATAL_FAILURE(makeStillScene(scene, pose));
+    const bool perturbed[kMaxJoints] = {};
+    const std::vector<std::vector<double>> errors = trackSameFrame(scene, pose, pose, perturbed, "unchanged");
+    ASSERT_EQ(errors.size(), static_cast<std::size_t>(kRecoverySteps));
+    for (int j = 0; j < scene.skeleton.jointCount(); ++j) {
+        if (!scene.layout.isFree(j)) continue;
+        EXPECT_LT(errors.back()[j], kRecoveryToleranceDeg) << scene.skeleton.joint(j).name;
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Short clip: the first 2 s of the start-walk-stop clip at 30 fps, tracked
+// from the true first pose with the default configuration.
+
+// The MPJPE (mean over the 60 frames) measured when the bound was set, with
+// the tracker of that day; the bound is 1.5 times it. Re-measure (the test
+// prints it) and update both when the tracker improves.
+constexpr double kMeasuredClipMpjpeMm = 295.0;
+constexpr double kClipMpjpeBoundMm = 1.5 * kMeasuredClipMpjpeMm;
+
+TEST(TrackerClip, TracksTwoSecondsOfWalkingWithinTheMeasuredBound)
+{
+    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
+    truth.frames.resize(60);
+    Scene scene;
+    ASSERT_NO_FATAL_FAILURE(makeScene(truth, host::FramingOptions(), scene));
+    ASSERT_NO_FATAL_FAILURE(configure(scene, TrackerConfig()));
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera);
+
+    host::Motion tracked = truth;
+    std::vector<std::uint8_t> luma;
+    Pose pose = poseOfFrame(truth, 0);
+    for (int f = 0; f < truth.frameCount(); ++f) {
+        renderer.render(poseOfFrame(truth, f), f, luma);
+        if (f == 0) {
+            ASSERT_TRUE(scene.tracker->initialize(view(luma), pose).isOk());
+        } else {
+            TrackResult result;
+            const Status st = scene.tracker->track(view(luma), result);
+            ASSERT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
+        }
+        channelsFromPose(scene.skeleton, scene.tracker->pose(), truth.frames[f].data(), tracked.frames[f].data());
+    }
+
+    host::EvaluationOptions options;
+    options.mmPerUnit = scene.shape.mmPerUnit;
+    const host::Evaluation evaluation = host::evaluate(truth, tracked, options);
+    std::printf("2 s of 131_01 at %dx%d: MPJPE mean %.1f mm, median %.1f, p95 %.1f, max %.1f; "
+                "local angle mean %.2f deg\n",
+                kWidth, kHeight, evaluation.mpjpeMm.mean, evaluation.mpjpeMm.median, evaluation.mpjpeMm.p95,
+                evaluation.mpjpeMm.max, evaluation.localAngleDeg.mean);
+    EXPECT_LT(evaluation.mpjpeMm.mean, kClipMpjpeBoundMm);
+}
+
+// ---------------------------------------------------------------------------
+// Frames the tracker cannot use.
+
+class TrackerBadFrames : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        host::Motion still = cmuWalk();
+        still.frames.resize(1);
+        ASSERT_NO_FATAL_FAILURE(makeScene(still, host::FramingOptions(), scene_));
+        ASSERT_NO_FATAL_FAILURE(configure(scene_, TrackerConfig()));
+        initial_ = poseOfFrame(still, 0);
+        const host::Renderer renderer(scene_.skeleton, scene_.shape, scene_.camera);
+        renderer.render(initial_, 0, first_);
+        ASSERT_TRUE(scene_.tracker->initialize(view(first_), initial_).isOk());
+    }
+
+    Scene scene_;
+    Pose initial_;
+    std::vector<std::uint8_t> first_;
+};
+
+TEST_F(TrackerBadFrames, WrongSizeIsAnErrorNamingBothSizes)
+{
+    std::vector<std::uint8_t> small(160 * 120, 100);
+    TrackResult result;
+    const Status st = scene_.tracker->track(ImageView<const std::uint8_t>(small.data(), 160, 120), result);
+    ASSERT_FALSE(st.isOk());
+    EXPECT_NE(std::strstr(st.message(), "160 x 120"), nullptr) << st.message();
+    EXPECT_NE(std::strstr(st.message(), "320 x 240"), nullptr) << st.message();
+    // The failed call leaves the estimate alone.
+    for (int j = 0; j < scene_.skeleton.jointCount(); ++j)
+        EXPECT_LT(angleBetweenDeg(scene_.tracker->pose().rotation[j], initial_.rotation[j]), 1e-9);
+}
+
+TEST_F(TrackerBadFrames, ConstantGreyFrameLeavesAFinitePose)
+{
+    std::vector<std::uint8_t> grey(kWidth * kHeight, 128);
+    for (int f = 0; f < 3; ++f) {
+        TrackResult result;
+        const Status st = scene_.tracker->track(view(grey), result);
+        EXPECT_TRUE(st.isOk()) << st.message();
+        EXPECT_TRUE(isFinite(scene_.skeleton, scene_.tracker->pose())) << "after grey frame " << f;
+    }
+    // And it goes on tracking real frames afterwards.
+    TrackResult result;
+    EXPECT_TRUE(scene_.tracker->track(view(first_), result).isOk());
+    EXPECT_TRUE(isFinite(scene_.skeleton, scene_.tracker->pose()));
+}
+
+TEST_F(TrackerBadFrames, PureNoiseFrameLeavesAFinitePose)
+{
+    std::mt19937 random(7);
+    std::uniform_int_distribution<int> grey(0, 255);
+    std::vector<std::uint8_t> noise(kWidth * kHeight);
+    for (int f = 0; f < 3; ++f) {
+        for (std::uint8_t &v : noise) v = static_cast<std::uint8_t>(grey(random));
+        TrackResult result;
+        const Status st = scene_.tracker->track(view(noise), result);
+        EXPECT_TRUE(st.isOk()) << st.message();
+        EXPECT_TRUE(isFinite(scene_.skeleton, scene_.tracker->pose())) << "after noise frame " << f;
+    }
+    TrackResult result;
+    EXPECT_TRUE(scene_.tracker->track(view(first_), result).isOk());
+    EXPECT_TRUE(isFinite(scene_.skeleton, scene_.tracker->pose()));
+}
+
+}  // namespace
+}  // namespace eigentrack
