@@ -21,6 +21,8 @@ foreach(src ${EIGENTRACK_TEST_SOURCES})
     PROPERTIES ENVIRONMENT "EIGENTRACK_DATA=${PROJECT_SOURCE_DIR}/data;EIGENTRACK_SHARED_DATA=${EIGENTRACK_SHARED_DATA}")
 endforeach()
 
+include(${CMAKE_CURRENT_SOURCE_DIR}/eigen_nomalloc.cmake)
+
 # Benchmarks: one Google Benchmark executable per benchmarks/*_bench.cpp.
 # They are not tests (timing never fails a test); run them from the build
 # tree, e.g. `./tests/tracker_bench`.

@@ -31,7 +31,7 @@ bool intersectRayCapsule(const Eigen::Vector3d &origin, const Eigen::Vector3d &d
     const double length2 = axis.squaredNorm();
     const double r = capsule.radius;
     double best = INFINITY;
-    Eigen::Vector3d bestCentre;  // the axis point whose distance gives the normal
+    Eigen::Vector3d bestCentre = capsule.a;  // the axis point whose distance gives the normal
 
     if (length2 > 1e-24) {
         const Eigen::Vector3d oa = origin - capsule.a;

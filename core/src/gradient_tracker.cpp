@@ -468,7 +468,9 @@ int GradientTracker::buildAttractionRows(int level)
             for (int sign = -1; sign <= 1; sign += 2) {
                 const Eigen::Vector3d pc = m + sign * g.radius * sideDir.normalized();
                 Eigen::Vector2d u0;
-                if (!camera_.project(pc, u0) || (u0 - um).norm() < 1e-6 || body_.isOccluded(pc, ci)) continue;
+                // Hidden points too: a limb the model tucked behind another part is
+                // exactly the one that must reach the foreground it left.
+                if (!camera_.project(pc, u0) || (u0 - um).norm() < 1e-6) continue;
                 Candidate &c = candidates[count++];
                 c.pc = pc;
                 c.u = Eigen::Vector2f(Pyramid::toLevel(static_cast<float>(u0.x()), level),
@@ -670,7 +672,7 @@ void GradientTracker::rememberFrame(bool keyframe)
         bool ok = true;
         float values[kMaxPyramidLevels];
         for (int k = 0; k < pyramid_.levelCount() && ok; ++k) {
-            float gx, gy;
+            float gx = 0, gy = 0;
             ok = sampleWithGradient(pyramid_.level(k), Pyramid::toLevel(static_cast<float>(uv.x()), k),
                                     Pyramid::toLevel(static_cast<float>(uv.y()), k), values[k], gx, gy);
             if (k == 0) score_[s] = gx * gx + gy * gy;

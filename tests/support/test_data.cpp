@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <unistd.h>
 
 namespace eigentrack::test {
 
@@ -27,11 +28,10 @@ std::string sharedDataPath(const std::string &relative)
 
 std::string makeTempDir(const std::string &tag)
 {
-    auto dir = std::filesystem::temp_directory_path() /
-               ("eigentrack-" + tag + "-" + std::to_string(std::rand()));
-    std::filesystem::remove_all(dir);
-    std::filesystem::create_directories(dir);
-    return dir.string();
+    // mkdtemp: unique across the processes ctest runs in parallel.
+    std::string pattern = (std::filesystem::temp_directory_path() / ("eigentrack-" + tag + "-XXXXXX")).string();
+    if (!mkdtemp(pattern.data())) std::abort();
+    return pattern;
 }
 
 std::string writeFile(const std::string &path, const std::string &text)

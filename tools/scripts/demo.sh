@@ -8,7 +8,7 @@ bin="$EIGENTRACK_BUILD/tools/eigentrack"
 out="$EIGENTRACK_ROOT/out/demo"
 data="$EIGENTRACK_ROOT/data/cmu"
 mkdir -p "$out"
-"$bin" render --motion "$data/131_01.bvh" --out "$out/sequence" --width 320 --height 240 --fps 30 --seconds 10
+"$bin" render --motion "$data/131_01.bvh" --shape "$data/shape.json" --out "$out/sequence" --width 320 --height 240 --fps 30 --seconds 10
 "$bin" track --sequence "$out/sequence" --out "$out/tracked.bvh" --log "$out/track.jsonl" \
     --limits-from "$data/131_02.bvh" --limits-from "$data/131_03.bvh"
 "$bin" eval --sequence "$out/sequence" --tracked "$out/tracked.bvh" --csv "$out/errors.csv" --plot "$out/errors.png"

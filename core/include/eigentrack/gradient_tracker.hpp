@@ -20,7 +20,7 @@
 //   4. learn the background where the body is not, refresh the texture
 //      memory on confident frames, and detect and recover from tracking loss.
 //
-// The object holds every buffer it needs (about 3 MiB at 640×480, see
+// The object holds every buffer it needs (just under 4 MiB at 640×480, see
 // memoryBytes()); make it static. After initialize() nothing allocates.
 
 #include <cstdint>
@@ -39,7 +39,7 @@ namespace eigentrack {
 enum class RobustLoss : std::uint8_t { None, Huber, Tukey };
 
 struct TrackerConfig {
-    int levels = 3;                                   // pyramid levels used (1..kMaxPyramidLevels)
+    int levels = 2;                                   // pyramid levels used (1..kMaxPyramidLevels)
     int iterations[kMaxPyramidLevels] = {3, 4, 6, 6}; // Gauss-Newton iterations, level 0 first
     float presmoothSigma = 0.7f;                      // level-0 blur against sensor noise (px)
 
@@ -56,7 +56,7 @@ struct TrackerConfig {
     float textureWeight = 1.0f;
     float textureRefreshRate = 0.1f;  // blend of the texture memory on confident frames
     bool useSilhouette = true; // silhouette edges from the background model
-    float silhouetteWeight = 1.0f;
+    float silhouetteWeight = 0.2f;
     float silhouetteEquivalentGradient = 12.0f;  // grey levels per pixel that one pixel of edge error counts as
     int contourPerCapsule = 10;  // axial positions per capsule (×2 sides)
     float edgeSearchPx = 4.0f;   // search range along the normal at each level
