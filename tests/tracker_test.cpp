@@ -104,18 +104,23 @@ struct Perturbation {
     double angleDeg;
 };
 
+// Built from the raw mt19937 sequence only (std::shuffle and the standard
+// distributions differ between standard libraries), so every platform
+// perturbs the same joints by the same rotations.
 std::vector<Perturbation> randomPerturbations(const Skeleton &skeleton, std::uint32_t seed)
 {
     std::mt19937 random(seed);
+    auto uniform = [&random](double low, double high) { return low + (high - low) * (random() / 4294967296.0); };
     std::vector<int> candidates;
     for (const char *name : kLimbJoints) candidates.push_back(skeleton.find(name));
-    std::shuffle(candidates.begin(), candidates.end(), random);
-    std::normal_distribution<double> gaussian;
-    std::uniform_real_distribution<double> angle(2.0, 4.0);
     std::vector<Perturbation> result;
     for (int i = 0; i < 3; ++i) {
-        Eigen::Vector3d axis(gaussian(random), gaussian(random), gaussian(random));
-        result.push_back({candidates[i], axis.normalized(), angle(random)});
+        const int pick = i + static_cast<int>(random() % (candidates.size() - i));
+        std::swap(candidates[i], candidates[pick]);
+        Eigen::Vector3d axis;
+        do axis = Eigen::Vector3d(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+        while (axis.norm() > 1 || axis.norm() < 0.1);  // uniform directions: inside the unit ball only
+        result.push_back({candidates[i], axis.normalized(), uniform(2.0, 4.0)});
     }
     return result;
 }
@@ -203,11 +208,14 @@ TEST_P(SingleFrameRecovery, RecoversThreeSmallLimbRotationsWithinHalfADegree)
     for (const Perturbation &p : perturbations) {
         after.rotation[p.joint] = (after.rotation[p.joint] * expRotation(p.angleDeg * kDeg * p.axis)).normalized();
         perturbed[p.joint] = true;
-        std::printf("seed %u: %s turned %.2f deg\n", GetParam(), scene.skeleton.joint(p.joint).name, p.angleDeg);
     }
     const std::string label = "seed " + std::to_string(GetParam());
     const std::vector<std::vector<double>> errors = trackSameFrame(scene, before, after, perturbed, label.c_str());
     ASSERT_EQ(errors.size(), static_cast<std::size_t>(kRecoverySteps));
+    for (const Perturbation &p : perturbations)
+        std::printf("%s: %s turned %.2f deg, error %.3f deg after step 1, %.3f deg after step %d\n", label.c_str(),
+                    scene.skeleton.joint(p.joint).name, p.angleDeg, errors.front()[p.joint], errors.back()[p.joint],
+                    kRecoverySteps);
     for (int j = 0; j < scene.skeleton.jointCount(); ++j) {
         if (!scene.layout.isFree(j)) continue;
         EXPECT_LT(errors.back()[j], kRecoveryToleranceDeg)
@@ -238,9 +246,9 @@ TEST(SingleFrameRecoveryBaseline, UnchangedFrameLeavesEveryJointWithinHalfADegre
 // from the true first pose with the default configuration.
 
 // The MPJPE (mean over the 60 frames) measured when the bound was set, with
-// the tracker of that day; the bound is 1.5 times it. Re-measure (the test
-// prints it) and update both when the tracker improves.
-constexpr double kMeasuredClipMpjpeMm = 295.0;
+// the tracker of that day (December 2026); the bound is 1.5 times it.
+// Re-measure (the test prints it) and lower it when the tracker improves.
+constexpr double kMeasuredClipMpjpeMm = 90.0;
 constexpr double kClipMpjpeBoundMm = 1.5 * kMeasuredClipMpjpeMm;
 
 TEST(TrackerClip, TracksTwoSecondsOfWalkingWithinTheMeasuredBound)

@@ -16,17 +16,6 @@ Eigen::Quaterniond axisRotation(int axis, double angle)
     return Eigen::Quaterniond(Eigen::AngleAxisd(angle, Eigen::Vector3d::Unit(axis)));
 }
 
-bool containsIgnoringCase(const char *text, const char *word)
-{
-    const std::size_t n = std::strlen(word);
-    for (const char *p = text; *p; ++p) {
-        std::size_t i = 0;
-        while (i < n && p[i] && std::tolower(static_cast<unsigned char>(p[i])) == word[i]) ++i;
-        if (i == n) return true;
-    }
-    return false;
-}
-
 // Rotation channel axes of a joint in listed order; returns how many.
 int rotationAxes(const Joint &joint, int axes[3])
 {
@@ -105,8 +94,8 @@ void defaultFixedJoints(const Skeleton &skeleton, bool *fixed)
     for (int j = 0; j < n; ++j) {
         const Joint &joint = skeleton.joint(j);
         int axes[3];
-        fixed[j] = rotationAxes(joint, axes) < 3 || containsIgnoringCase(joint.name, "finger") ||
-                   containsIgnoringCase(joint.name, "thumb") || containsIgnoringCase(joint.name, "toe");
+        fixed[j] = rotationAxes(joint, axes) < 3 || nameContains(joint.name, "finger") ||
+                   nameContains(joint.name, "thumb") || nameContains(joint.name, "toe");
     }
     // An extra root above the real one: its only child carries the position.
     if (n > 1 && skeleton.childCount(0) == 1) {

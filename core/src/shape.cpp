@@ -19,22 +19,11 @@ constexpr double kAssumedHeightMm = 1700.0;
 constexpr double kAnkleHeightFraction = 0.04;
 constexpr double kHeadTopFraction = 0.12;
 
-bool containsIgnoringCase(const char *text, const char *word)
-{
-    const std::size_t n = std::strlen(word);
-    for (const char *p = text; *p; ++p) {
-        std::size_t i = 0;
-        while (i < n && p[i] && std::tolower(static_cast<unsigned char>(p[i])) == word[i]) ++i;
-        if (i == n) return true;
-    }
-    return false;
-}
-
 bool hasTorsoName(const char *name)
 {
     static const char *const words[] = {"spine", "chest", "hips", "back", "pelvis", "torso", "abdomen", "waist"};
     for (const char *word : words)
-        if (containsIgnoringCase(name, word)) return true;
+        if (nameContains(name, word)) return true;
     return false;
 }
 
@@ -83,7 +72,7 @@ double straightenedHeight(const Skeleton &skeleton)
     chainLengths(skeleton, length);
     int head = -1;
     for (int j = 0; j < skeleton.jointCount() && head < 0; ++j)
-        if (containsIgnoringCase(skeleton.joint(j).name, "head")) head = j;
+        if (nameContains(skeleton.joint(j).name, "head")) head = j;
     if (head < 0) return 0.0;
 
     double headTop = 0;
@@ -95,8 +84,8 @@ double straightenedHeight(const Skeleton &skeleton)
     }
 
     auto isFoot = [&](int j) {
-        return j >= 0 && (containsIgnoringCase(skeleton.joint(j).name, "foot") ||
-                          containsIgnoringCase(skeleton.joint(j).name, "ankle"));
+        return j >= 0 && (nameContains(skeleton.joint(j).name, "foot") ||
+                          nameContains(skeleton.joint(j).name, "ankle"));
     };
     double chain = 0;
     for (int j = 0; j < skeleton.jointCount(); ++j) {
@@ -183,8 +172,8 @@ struct ShapeRules {
     BoneKind kind(int j) const
     {
         if (isTorso(j)) return BoneKind::Torso;
-        if (containsIgnoringCase(skeleton.joint(j).name, "head")) return BoneKind::Head;
-        if (containsIgnoringCase(skeleton.joint(j).name, "neck")) return BoneKind::Neck;
+        if (nameContains(skeleton.joint(j).name, "head")) return BoneKind::Head;
+        if (nameContains(skeleton.joint(j).name, "neck")) return BoneKind::Neck;
         return BoneKind::Limb;
     }
 
@@ -238,7 +227,7 @@ bool isMarker(const Skeleton &skeleton, int j)
     const bool endsWithEnd = n >= 3 && std::tolower(static_cast<unsigned char>(name[n - 3])) == 'e' &&
                              std::tolower(static_cast<unsigned char>(name[n - 2])) == 'n' &&
                              std::tolower(static_cast<unsigned char>(name[n - 1])) == 'd';
-    return endsWithEnd || containsIgnoringCase(skeleton.joint(skeleton.joint(j).parent).name, "head");
+    return endsWithEnd || nameContains(skeleton.joint(skeleton.joint(j).parent).name, "head");
 }
 
 // Every default capsule in file order; returns how many.

@@ -1,5 +1,6 @@
 #include "eigentrack/skeleton.hpp"
 
+#include <cctype>
 #include <cstring>
 
 namespace eigentrack {
@@ -9,6 +10,17 @@ const char *channelName(Channel c)
     static const char *const names[] = {"Xposition", "Yposition", "Zposition",
                                         "Xrotation", "Yrotation", "Zrotation"};
     return names[static_cast<int>(c)];
+}
+
+bool nameContains(const char *name, const char *word)
+{
+    const std::size_t n = std::strlen(word);
+    for (const char *p = name; *p; ++p) {
+        std::size_t i = 0;
+        while (i < n && p[i] && std::tolower(static_cast<unsigned char>(p[i])) == word[i]) ++i;
+        if (i == n) return true;
+    }
+    return false;
 }
 
 int Skeleton::find(const char *name) const

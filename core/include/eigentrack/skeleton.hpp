@@ -16,6 +16,9 @@ inline bool isRotation(Channel c) { return c >= Channel::Xrotation; }
 // Axis index 0..2 of a position or rotation channel.
 inline int channelAxis(Channel c) { return static_cast<int>(c) % 3; }
 const char *channelName(Channel c);
+// True when a joint name contains `word` (lower case), in any letter case:
+// the name rules of the default fixed joints and the default shape.
+bool nameContains(const char *name, const char *word);
 
 struct Joint {
     char name[kMaxJointNameLength] = {};
