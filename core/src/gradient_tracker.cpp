@@ -72,7 +72,7 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
         }
     }
 
-    bodyHeight_ = 1700.0 / estimateMmPerUnit(skeleton_);
+    bodyHeight_ = estimateBodyHeight(skeleton_);
     ET_TRY(generateSurfaceSamples(shape_, config_.sampleSpacing * bodyHeight_, samples_, kMaxSurfaceSamples,
                                   sampleCount_));
     ET_TRY(mask_.resize(camera_.width, camera_.height));
@@ -487,7 +487,6 @@ int GradientTracker::buildAttractionRows(int level)
     // Foreground the model does not cover pulls the nearest silhouette
     // point outward by its distance along that point's normal.
     const ImageView<const std::uint8_t> fg = foreground_.level(level);
-    ImageView<std::uint8_t> covered(mask_.view().data, fg.width, fg.height);
     rasterizeBodyMask(body_, 0.0f, ImageView<std::uint8_t>(mask_.view().data, camera_.width, camera_.height));
     const float range = config_.attractionRangePx;
     const int step = 1;

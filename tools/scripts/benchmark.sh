@@ -59,7 +59,7 @@ started=$SECONDS
 # Sequences: name | test clip | render options | joint-limit training files
 # (never the test clip; see docs/benchmark.md for the split).
 b="$bandai/dataset-1"
-sequences=("cmu-131_01|$cmu/131_01.bvh|--distance-m 4|$cmu/131_02.bvh $cmu/131_03.bvh")
+sequences=("cmu-131_01|$cmu/131_01.bvh|--distance-m 4 --shape $cmu/shape.json|$cmu/131_02.bvh $cmu/131_03.bvh")
 if [ "$have_bandai" = 1 ]; then
     sequences+=(
         "bandai-walk|${b}_walk_normal_001.bvh|--distance-m 5 --azimuth-deg 90|${b}_walk_active_001.bvh ${b}_walk_happy_001.bvh ${b}_walk_tired_001.bvh"

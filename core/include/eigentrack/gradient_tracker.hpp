@@ -91,7 +91,10 @@ struct TrackerConfig {
     float backgroundMarginPx = 1.0f;
     float initialBackgroundMarginPx = 0.5f;
 
-    float lostOverlap = 0.3f;        // silhouette IoU below which tracking is failing
+    // Silhouette IoU below which tracking is failing. Low: the IoU counts
+    // only pixels whose background is known, and a false alarm resets the
+    // pose (measured: at 0.3 the kick and dance benchmarks lost every frame).
+    float lostOverlap = 0.1f;
     int lostFrames = 4;              // consecutive failing frames that declare loss
     float keyframeOverlap = 0.7f;    // IoU above which a frame may refresh memories
 
@@ -105,7 +108,7 @@ struct TrackResult {
     int features = 0;
     int contourPoints = 0;
     int iterations = 0;
-    float silhouetteOverlap = 0;   // IoU of the model and the foreground (−1 when unknown)
+    float silhouetteOverlap = -1;  // IoU of the model and the foreground (−1 when unknown)
     float residualGrey = 0;        // robust scale of the brightness residuals
     bool lost = false;
     bool recovered = false;

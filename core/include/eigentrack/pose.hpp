@@ -63,10 +63,10 @@ private:
 
 // The documented default set of fixed joints (docs/pose.md): joints with
 // fewer than three rotation channels; fingers, thumbs and toes (by name);
-// zero-length connectors without rotation of their own in the rest pose
-// whose single child starts at their origin ("LHipJoint"); and an extra
-// root above the real one (a root whose only child has position channels,
-// like Bandai's joint_Root). fixed must hold skeleton.jointCount() entries.
+// and an extra root above the real one (a root whose only child has
+// position channels, like Bandai's joint_Root). Joints that a data set
+// never moves (CMU's LHipJoint/RHipJoint) are best fixed by name with
+// markFixedJoints. fixed must hold skeleton.jointCount() entries.
 void defaultFixedJoints(const Skeleton &skeleton, bool *fixed);
 
 // Marks, in addition, the joints named in a comma-separated list. Fails
