@@ -753,6 +753,9 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
     else failingFrames_ = 0;
     if (failingFrames_ >= config_.lostFrames) {
         result.lost = true;
+        failingFrames_ = 0;
+    }
+    if (result.lost && config_.recoverOnLoss) {
         recover();
         for (int level = config_.levels - 1; level >= 0; --level)
             solveLevel(level, 2 * config_.iterations[level], pose_, result);

@@ -45,6 +45,7 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
     if (cl.flagSet("no-motion-prior")) config.useMotionPrior = false;
     if (cl.flagSet("no-joint-limits")) config.useJointLimits = false;
     if (cl.flagSet("no-temporal")) config.useTemporal = false;
+    if (cl.flagSet("recover-on-loss")) config.recoverOnLoss = true;
     // --set name=value for the numeric fields of TrackerConfig.
     struct Field {
         const char *name;
@@ -72,6 +73,8 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
         {"presmooth_sigma", &config.presmoothSigma, nullptr},
         {"foreground_low", &config.foregroundLow, nullptr},
         {"foreground_ramp", &config.foregroundRamp, nullptr},
+        {"lost_overlap", &config.lostOverlap, nullptr},
+        {"keyframe_overlap", &config.keyframeOverlap, nullptr},
         {"iterations0", nullptr, &config.iterations[0]},
         {"iterations1", nullptr, &config.iterations[1]},
         {"iterations2", nullptr, &config.iterations[2]},
@@ -242,6 +245,7 @@ int track(int argc, char **argv)
         .flag("no-motion-prior", "disable the damped-velocity prior")
         .flag("no-joint-limits", "disable the joint limits")
         .flag("no-temporal", "disable the frame-to-frame brightness term")
+        .flag("recover-on-loss", "reset to the last confident posture when tracking is lost")
         .flag("quiet", "no progress output");
     if (!cl.parse(argc, argv)) return cl.helpShown() ? 0 : 2;
     try {

@@ -96,6 +96,10 @@ struct TrackerConfig {
     // pose (measured: at 0.3 the kick and dance benchmarks lost every frame).
     float lostOverlap = 0.1f;
     int lostFrames = 4;              // consecutive failing frames that declare loss
+    // Reset to the last keyframe's posture on loss. Off by default: as
+    // implemented it is destructive (Bandai dance at 640×480: 3280 mm with
+    // it, 23 mm without; docs/tracker.md), so loss is only reported.
+    bool recoverOnLoss = false;
     float keyframeOverlap = 0.7f;    // IoU above which a frame may refresh memories
 
     // The founding paper's method as written: frame-to-frame brightness
