@@ -75,6 +75,21 @@ bool BodyModel::coversPixel(double u, double v, int except) const
     return false;
 }
 
+bool BodyModel::sidePoints(int i, int k, int n, Eigen::Vector3d &centre, Eigen::Vector3d &left,
+                           Eigen::Vector3d &right) const
+{
+    const CapsuleGeometry &g = inCamera_[i];
+    const Eigen::Vector3d axis = g.b - g.a;
+    if (axis.norm() < 1e-6) return false;
+    centre = g.a + (k + 0.5) / n * axis;
+    const Eigen::Vector3d side = axis.cross(centre);
+    if (side.norm() < 1e-9 * axis.norm()) return false;
+    const Eigen::Vector3d offset = g.radius * side.normalized();
+    left = centre + offset;
+    right = centre - offset;
+    return true;
+}
+
 void BodyModel::stadium(int i, Eigen::Vector2d &a, Eigen::Vector2d &b, double &radiusPx) const
 {
     a = stadiumA_[i];

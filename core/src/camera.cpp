@@ -129,7 +129,7 @@ Expected<Camera> loadCamera(const char *path)
 Status saveCamera(const char *path, const Camera &camera)
 {
     char text[2048];
-    JsonWriter json(text, sizeof(text) - 1, 2);
+    JsonWriter json(text, sizeof(text), 2);
     json.beginObject();
     json.key("width");
     json.integer(camera.width);
@@ -156,9 +156,7 @@ Status saveCamera(const char *path, const Camera &camera)
     json.numbers(camera.t.data(), 3);
     json.endObject();
     json.endObject();
-    ET_TRY(json.status(path));
-    text[json.length()] = '\n';
-    return writeTextFile(path, text, json.length() + 1);
+    return json.saveAs(path);
 }
 
 }  // namespace eigentrack

@@ -404,16 +404,11 @@ int GradientTracker::buildContourRows(int level)
         const Eigen::Vector3d axis = g.b - g.a;
         const double length = axis.norm();
         const Eigen::Vector3d d = length > 1e-9 ? Eigen::Vector3d(axis / length) : Eigen::Vector3d::UnitY();
-        // Sides of the cylinder: perpendicular to the axis and the view ray.
-        if (length > 1e-6) {
-            for (int k = 0; k < config_.contourPerCapsule; ++k) {
-                const Eigen::Vector3d m = g.a + (k + 0.5) / config_.contourPerCapsule * axis;
-                const Eigen::Vector3d sideDir = d.cross(m);
-                if (sideDir.norm() < 1e-9) continue;
-                const Eigen::Vector3d side = sideDir.normalized();
-                addContourPoint(level, ci, m + g.radius * side, m);
-                addContourPoint(level, ci, m - g.radius * side, m);
-            }
+        for (int k = 0; k < config_.contourPerCapsule; ++k) {
+            Eigen::Vector3d m, left, right;
+            if (!body_.sidePoints(ci, k, config_.contourPerCapsule, m, left, right)) continue;
+            addContourPoint(level, ci, left, m);
+            addContourPoint(level, ci, right, m);
         }
         // Tips of the two caps (head top, feet, hands): the extreme point
         // along the axis, seen from the camera. They measure length, and so
@@ -455,18 +450,13 @@ int GradientTracker::buildAttractionRows(int level)
     int count = 0;
     const float s = 1.0f / (1 << level);
     for (int ci = 0; ci < body_.capsuleCount() && count < kMaxContourPoints; ++ci) {
-        const CapsuleGeometry &g = body_.capsule(ci);
-        const Eigen::Vector3d axis = g.b - g.a;
-        if (!body_.bounds(ci).inFront || axis.norm() < 1e-6) continue;
-        const Eigen::Vector3d d = axis.normalized();
+        if (!body_.bounds(ci).inFront) continue;
         for (int k = 0; k < config_.contourPerCapsule && count < kMaxContourPoints - 1; ++k) {
-            const Eigen::Vector3d m = g.a + (k + 0.5) / config_.contourPerCapsule * axis;
-            const Eigen::Vector3d sideDir = d.cross(m);
-            if (sideDir.norm() < 1e-9) continue;
+            Eigen::Vector3d m, sides[2];
+            if (!body_.sidePoints(ci, k, config_.contourPerCapsule, m, sides[0], sides[1])) continue;
             Eigen::Vector2d um;
             if (!camera_.project(m, um)) continue;
-            for (int sign = -1; sign <= 1; sign += 2) {
-                const Eigen::Vector3d pc = m + sign * g.radius * sideDir.normalized();
+            for (const Eigen::Vector3d &pc : sides) {
                 Eigen::Vector2d u0;
                 // Hidden points too: a limb the model tucked behind another part is
                 // exactly the one that must reach the foreground it left.
@@ -700,11 +690,8 @@ void GradientTracker::recover()
 {
     // Back to the last confident posture, moved so that the model's
     // silhouette centre sits on the foreground's.
-    const Eigen::Vector3d rootBefore = pose_.translation[layout_.rootJoint()];
-    pose_.rotation[layout_.rootJoint()] = keyframePose_.rotation[layout_.rootJoint()];
     for (int j = 0; j < skeleton_.jointCount(); ++j)
         if (layout_.isFree(j)) pose_.rotation[j] = keyframePose_.rotation[j];
-    pose_.translation[layout_.rootJoint()] = rootBefore;
     forwardKinematics(skeleton_, pose_, world_);
     body_.update(shape_, world_, camera_);
     rasterizeBodyMask(body_, 0.0f, mask_.view());

@@ -866,6 +866,14 @@ Status JsonWriter::status(const char *what) const
     return Status::ok();
 }
 
+Status JsonWriter::saveAs(const char *path)
+{
+    ET_TRY(status(path));
+    append("\n", 1);
+    ET_TRY(status(path));
+    return writeTextFile(path, buffer_, length_);
+}
+
 Status writeTextFile(const char *path, const char *text, std::size_t size)
 {
     std::FILE *file = std::fopen(path, "wb");

@@ -438,7 +438,7 @@ Status saveShape(const char *path, const Skeleton &skeleton, const BodyShape &sh
                                  i, joint, skeleton.jointCount());
     }
     static char text[kMaxJsonBytes];
-    JsonWriter json(text, sizeof(text) - 1, 2);
+    JsonWriter json(text, sizeof(text), 2);
     json.beginObject();
     for (const NamedUnit &unit : kUnits) {
         if (shape.mmPerUnit == unit.mm) {
@@ -467,9 +467,7 @@ Status saveShape(const char *path, const Skeleton &skeleton, const BodyShape &sh
     }
     json.endArray();
     json.endObject();
-    ET_TRY(json.status(path));
-    text[json.length()] = '\n';
-    return writeTextFile(path, text, json.length() + 1);
+    return json.saveAs(path);
 }
 
 }  // namespace eigentrack

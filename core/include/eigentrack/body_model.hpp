@@ -31,6 +31,12 @@ public:
     // True when the ray through pixel (u, v) hits any capsule other than `except`.
     bool coversPixel(double u, double v, int except = -1) const;
 
+    // The two points of capsule i's side silhouette at axial position
+    // (k + 0.5)/n: perpendicular to the axis and to the view ray through the
+    // axis point `centre`. False for a sphere or an axis along the view ray.
+    bool sidePoints(int i, int k, int n, Eigen::Vector3d &centre, Eigen::Vector3d &left,
+                    Eigen::Vector3d &right) const;
+
     // 2D stadium of capsule i (projected end points and the larger projected
     // radius), conservative for rasterising masks.
     void stadium(int i, Eigen::Vector2d &a, Eigen::Vector2d &b, double &radiusPx) const;

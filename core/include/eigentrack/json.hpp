@@ -183,6 +183,8 @@ public:
     Status status(const char *what) const;
     const char *text() const { return buffer_; }
     std::size_t length() const { return length_; }
+    // The finished document, with a final newline, written to path.
+    Status saveAs(const char *path);
 
 private:
     enum class Error : std::uint8_t { None, Overflow, NonFinite, Misuse };
