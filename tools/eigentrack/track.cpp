@@ -13,6 +13,7 @@
 #include "eigentrack/camera.hpp"
 #include "eigentrack/gradient_tracker.hpp"
 #include "eigentrack/host/cli.hpp"
+#include "eigentrack/json.hpp"
 #include "eigentrack/host/joint_limits_io.hpp"
 #include "eigentrack/host/motion.hpp"
 #include "eigentrack/shape.hpp"
@@ -101,15 +102,24 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
     return config;
 }
 
+// One log line, through the core's JSON writer.
 std::string jsonLine(const TrackResult &r, double ms)
 {
     char buf[512];
-    std::snprintf(buf, sizeof(buf),
-                  "{\"frame\":%d,\"features\":%d,\"contour_points\":%d,\"iterations\":%d,\"silhouette_iou\":%.4f,"
-                  "\"residual_grey\":%.3f,\"lost\":%s,\"recovered\":%s,\"ms\":%.3f}",
-                  r.frame, r.features, r.contourPoints, r.iterations, r.silhouetteOverlap, r.residualGrey,
-                  r.lost ? "true" : "false", r.recovered ? "true" : "false", ms);
-    return buf;
+    JsonWriter json(buf, sizeof(buf));
+    json.beginObject(true);
+    json.key("frame"), json.integer(r.frame);
+    json.key("features"), json.integer(r.features);
+    json.key("contour_points"), json.integer(r.contourPoints);
+    json.key("iterations"), json.integer(r.iterations);
+    json.key("silhouette_iou"), json.number(r.silhouetteOverlap);
+    json.key("residual_grey"), json.number(r.residualGrey);
+    json.key("lost"), json.boolean(r.lost);
+    json.key("recovered"), json.boolean(r.recovered);
+    json.key("ms"), json.number(ms);
+    json.endObject();
+    check(json.status("log line"));
+    return std::string(json.text(), json.length());
 }
 
 int run(const host::CommandLine &cl)
