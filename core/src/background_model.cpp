@@ -96,14 +96,6 @@ float BackgroundModel::noiseSigma(const ImageView<const float> &frame, int strid
     return 1.4826f * (bin + 0.5f) / 4.0f;
 }
 
-float BackgroundModel::coverage() const
-{
-    const std::size_t n = static_cast<std::size_t>(width_) * height_;
-    std::size_t seen = 0;
-    for (std::size_t i = 0; i < n; ++i) seen += mean_[i] != kUnseen;
-    return n ? static_cast<float>(seen) / static_cast<float>(n) : 0.0f;
-}
-
 Status ForegroundPyramid::build(const BackgroundModel &background, const ImageView<const float> &frame, int levels,
                                 float low, float high)
 {

@@ -42,8 +42,6 @@ public:
     // pixels (mostly background, so mostly sensor noise), from a histogram
     // of every `stride`-th pixel.
     float noiseSigma(const ImageView<const float> &frame, int stride = 3) const;
-    // Fraction of pixels with a known background.
-    float coverage() const;
 
 private:
     static constexpr std::uint16_t kUnseen = 0xFFFF;

@@ -130,9 +130,6 @@ public:
     Status track(const ImageView<const std::uint8_t> &frame, TrackResult &result);
 
     const Pose &pose() const { return pose_; }
-    // Replaces the current estimate (and the velocity history) by `pose`,
-    // for example with an external measurement.
-    void resetPose(const Pose &pose) { pose_ = previousPose_ = pose; }
     const WorldPose &world() const { return world_; }
     const BodyModel &body() const { return body_; }
     const Pyramid &pyramid() const { return pyramid_; }
