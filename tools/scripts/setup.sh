@@ -19,5 +19,10 @@ if [ ${#missing[@]} -gt 0 ]; then
     DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
 
+# Packages and images for the hardware tests (virtual cameras under qemu).
+if [ -f "$EIGENTRACK_ROOT/tools/scripts/setup-vm.sh" ]; then
+    source "$EIGENTRACK_ROOT/tools/scripts/setup-vm.sh"
+fi
+
 cmake -S "$EIGENTRACK_ROOT" -B "$EIGENTRACK_BUILD" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$EIGENTRACK_BUILD" -j"$(nproc)"
