@@ -23,7 +23,9 @@
 #include <vector>
 
 #include "eigentrack/gradient_tracker.hpp"
+#include "eigentrack/posture_completion.hpp"
 #include "eigentrack/host/joint_limits_io.hpp"
+#include "posture_fixtures.hpp"
 #include "rendered_clip.hpp"
 #include "test_data.hpp"
 
@@ -377,6 +379,53 @@ TEST_F(TrackerAllocation, DefaultConfigurationWithJointLimitsAllocatesNothingPer
 TEST_F(TrackerAllocation, PaperConfigurationAllocatesNothingPerFrame)
 {
     expectNoAllocation(trackCounting(TrackerConfig::paper(), nullptr));
+}
+
+// Completion runs every frame on the device: 1000 completions of every
+// method, with masks that change each frame, reach the heap zero times.
+TEST(CompletionAllocation, ThousandCompletionsOfEveryMethodAllocateNothing)
+{
+    const test::ThreeJointModel model = test::threeJointModel();
+    std::mt19937 rng(2);
+    const Eigen::MatrixXd v = test::randomRotation(9, rng);
+    const Eigen::VectorXd mean = Eigen::VectorXd::Zero(9);
+    const Eigen::VectorXd lambda = Eigen::VectorXd::LinSpaced(9, 0.3, 0.01);
+    auto statistics = std::make_unique<PostureStatistics>();
+    statistics->reset(9, 30.0);
+    std::vector<PostureVector> samples;
+    for (int i = 0; i < 2000; ++i) {
+        samples.push_back(test::gaussianSample(mean, v, lambda, rng));
+        statistics->addFrame(samples.back());
+    }
+    std::unique_ptr<EigenBasis> basis = test::buildBasis(model, *statistics);
+    ASSERT_TRUE(basis);
+    auto completer = std::make_unique<PostureCompleter>();
+    for (CompletionMethod method : {CompletionMethod::Mean, CompletionMethod::Paper, CompletionMethod::LeastSquares,
+                                    CompletionMethod::Regularised, CompletionMethod::Temporal}) {
+        for (bool adaptive : {false, true}) {
+            CompletionOptions options;
+            options.method = method;
+            options.adaptive = adaptive;
+            ASSERT_TRUE(completer->configure(*basis, options));
+            long failures = 0;
+            double checksum = 0.0;
+            CountingWindow window;
+            for (int i = 0; i < 1000; ++i) {
+                PostureVector x = samples[i];
+                PostureMask mask = PostureMask::all(9);
+                // Hide a different joint most frames, none every fifth.
+                if (i % 5) mask.observed[3 * (i % 3)] = mask.observed[3 * (i % 3) + 1] = mask.observed[3 * (i % 3) + 2] = false;
+                Expected<Completion> result = completer->complete(x, mask, 1.0 / 30.0);
+                failures += !result.isOk();
+                checksum += x.sum();
+            }
+            const AllocationCounts counts = window.stop();
+            EXPECT_EQ(failures, 0) << completionMethodName(method);
+            EXPECT_TRUE(std::isfinite(checksum));
+            EXPECT_EQ(counts.total(), 0) << completionMethodName(method) << (adaptive ? " adaptive\n" : "\n")
+                                         << firstAllocation();
+        }
+    }
 }
 
 }  // namespace

@@ -18,6 +18,12 @@ inline constexpr int kMaxPoseParams = 96;
 // Longest kinematic chain from the pose root to a leaf, in joints.
 inline constexpr int kMaxChainLength = 16;
 
+// Posture eigenbasis: the pose vector without the root (3 per joint).
+inline constexpr int kMaxPostureJoints = 30;
+inline constexpr int kMaxPostureParams = 3 * kMaxPostureJoints;
+// Free text carried in a basis file (training provenance).
+inline constexpr int kMaxBasisProvenance = 1024;
+
 // Body volume.
 inline constexpr int kMaxCapsules = 48;
 

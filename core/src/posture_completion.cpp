@@ -1,0 +1,339 @@
+#include "eigentrack/posture_completion.hpp"
+
+#include <Eigen/QR>
+#include <cmath>
+#include <cstring>
+
+namespace eigentrack {
+
+namespace {
+
+struct MethodName {
+    CompletionMethod method;
+    const char *name;
+};
+
+constexpr MethodName kMethodNames[] = {
+    {CompletionMethod::Mean, "mean"},
+    {CompletionMethod::Paper, "paper"},
+    {CompletionMethod::LeastSquares, "least-squares"},
+    {CompletionMethod::Regularised, "regularised"},
+    {CompletionMethod::Temporal, "temporal"},
+};
+
+// Keeps factorisations of (near-)singular blocks defined; relative to the
+// mean variance, far below any real parameter's spread.
+constexpr double kJitter = 1e-9;
+
+int split(const PostureMask &mask, int size, int *observed, int *hidden, int &hiddenCount)
+{
+    int k = 0;
+    hiddenCount = 0;
+    for (int i = 0; i < size; ++i) {
+        if (mask.observed[i]) observed[k++] = i;
+        else hidden[hiddenCount++] = i;
+    }
+    return k;
+}
+
+}  // namespace
+
+const char *completionMethodName(CompletionMethod method)
+{
+    for (const auto &m : kMethodNames)
+        if (m.method == method) return m.name;
+    return "?";
+}
+
+Expected<CompletionMethod> parseCompletionMethod(const char *name)
+{
+    for (const auto &m : kMethodNames)
+        if (!std::strcmp(m.name, name)) return m.method;
+    return Status::error(EINVAL, "unknown completion method '%s' (mean, paper, least-squares, regularised, temporal)",
+                         name);
+}
+
+Status PostureCompleter::configure(const EigenBasis &basis, const CompletionOptions &options)
+{
+    if (basis.size() <= 0) return Status::error(EINVAL, "completion needs a loaded basis");
+    if (options.components < 0 || options.components > basis.size())
+        return Status::error(EINVAL, "completion: l = %d is not in 0..%d", options.components, basis.size());
+    if (!(options.shrinkage >= 0.0 && options.shrinkage <= 1.0))
+        return Status::error(EINVAL, "completion: shrinkage %g is not in [0, 1]", options.shrinkage);
+    if (!(options.observationVariance > 0.0))
+        return Status::error(EINVAL, "completion: observation variance %g is not positive",
+                             options.observationVariance);
+    if (options.adaptive && !(options.adaptivePriorFrames > 0.0 && options.adaptiveHalfLifeFrames > 0.0))
+        return Status::error(EINVAL, "completion: adaptive prior frames and half-life must be positive");
+    basis_ = &basis;
+    options_ = options;
+    size_ = basis.size();
+    kept_ = options.components > 0 ? options.components : basis.kept();
+    reset();
+    return Status::ok();
+}
+
+void PostureCompleter::reset()
+{
+    haveState_ = false;
+    if (!basis_) return;
+    personal_.reset(size_);
+    mean_ = basis_->mean();
+    basis_->covariance(covariance_);
+    refreshModel();
+}
+
+void PostureCompleter::refreshModel()
+{
+    if (options_.adaptive && personal_.weight() > 0.0) {
+        // The training statistics merged with the person's, the training
+        // counting as adaptivePriorFrames frames (Chan's merge formula).
+        const double w0 = options_.adaptivePriorFrames;
+        const double w1 = personal_.weight();
+        const double total = w0 + w1;
+        scratchV_ = personal_.mean() - basis_->mean();
+        basis_->covariance(covariance_);
+        covariance_ = (w0 * covariance_ + personal_.scatter()) / total;
+        covariance_.noalias() += (w0 * w1 / (total * total)) * scratchV_ * scratchV_.transpose();
+        mean_ = basis_->mean() + (w1 / total) * scratchV_;
+    } else {
+        mean_ = basis_->mean();
+        basis_->covariance(covariance_);
+    }
+    if (options_.shrinkage > 0.0) {
+        const double s = options_.shrinkage;
+        scratchW_ = covariance_.diagonal();
+        covariance_ *= 1.0 - s;
+        covariance_.diagonal() += s * scratchW_;
+    }
+    framesSinceRefresh_ = 0;
+}
+
+void PostureCompleter::adapt(const PostureVector &x, const PostureMask &mask)
+{
+    if (!options_.adaptive || mask.observedCount(size_) != size_) return;
+    personal_.decay(std::pow(0.5, 1.0 / options_.adaptiveHalfLifeFrames));
+    personal_.add(x);
+    ++framesSinceRefresh_;
+}
+
+Expected<Completion> PostureCompleter::complete(PostureVector &x, const PostureMask &mask, double dt)
+{
+    if (!basis_) return Status::error(EINVAL, "completion used before configure()");
+    if (x.size() != size_)
+        return Status::error(EINVAL, "posture of %d parameters for a basis of %d", static_cast<int>(x.size()), size_);
+    for (int i = 0; i < size_; ++i)
+        if (mask.observed[i] && !std::isfinite(x[i]))
+            return Status::error(EINVAL, "observed posture parameter %d is not finite", i);
+
+    adapt(x, mask);
+    // Refitting the blended model costs m×m products; once every 30 adapted
+    // frames is often enough for statistics that change this slowly.
+    if (framesSinceRefresh_ >= 30) refreshModel();
+
+    Completion result;
+    switch (options_.method) {
+    case CompletionMethod::Mean:
+        completeMean(x, mask, result);
+        break;
+    case CompletionMethod::Paper:
+        ET_TRY(completeSubspace(x, mask, true, result));
+        break;
+    case CompletionMethod::LeastSquares:
+        ET_TRY(completeSubspace(x, mask, false, result));
+        break;
+    case CompletionMethod::Regularised:
+        completeRegularised(x, mask, result);
+        break;
+    case CompletionMethod::Temporal:
+        ET_TRY(completeTemporal(x, mask, dt, result));
+        break;
+    }
+    return result;
+}
+
+void PostureCompleter::completeMean(PostureVector &x, const PostureMask &mask, Completion &result) const
+{
+    double variance = 0.0;
+    for (int i = 0; i < size_; ++i) {
+        if (mask.observed[i]) continue;
+        x[i] = mean_[i];
+        variance += covariance_(i, i);
+        ++result.hidden;
+    }
+    result.variance = result.hidden ? variance / result.hidden : 0.0;
+}
+
+Status PostureCompleter::completeSubspace(PostureVector &x, const PostureMask &mask, bool square, Completion &result)
+{
+    int h = 0;
+    const int k = split(mask, size_, indexObserved_, indexHidden_, h);
+    result.hidden = h;
+    if (h == 0) return Status::ok();
+    const PostureMatrix &e = basis_->eigenvectors();
+    const PostureVector &c = basis_->mean();
+    int l = kept_;
+    if (k < l) l = k;  // fewer equations than coefficients: the k leading eigenvectors
+    PostureVector &a = scratchV_;
+    a.setZero(l);
+    if (l > 0) {
+        int rows = k;
+        int *selected = indexObserved_;
+        int chosen[kMaxPostureParams];
+        if (square && k > l) {
+            // The paper solves l observed equations. Of the k, take the l whose
+            // rows of E_o are the most independent: the first l pivots of a
+            // column-pivoted QR of E_oᵀ.
+            PostureMatrix &eot = scratchA_;
+            eot.resize(l, k);
+            for (int r = 0; r < k; ++r) eot.col(r) = e.row(indexObserved_[r]).head(l).transpose();
+            Eigen::ColPivHouseholderQR<PostureMatrix> qr(eot);
+            for (int r = 0; r < l; ++r) chosen[r] = indexObserved_[qr.colsPermutation().indices()[r]];
+            selected = chosen;
+            rows = l;
+        }
+        PostureMatrix &eo = scratchB_;
+        eo.resize(rows, l);
+        PostureVector &d = scratchW_;
+        d.resize(rows);
+        for (int r = 0; r < rows; ++r) {
+            eo.row(r) = e.row(selected[r]).head(l);
+            d[r] = x[selected[r]] - c[selected[r]];
+        }
+        if (square) {
+            Eigen::ColPivHouseholderQR<PostureMatrix> qr(eo);
+            a = qr.solve(d);
+        } else {
+            PostureMatrix &g = scratchC_;
+            g.noalias() = eo.transpose() * eo;
+            g.diagonal().array() += kJitter;
+            Eigen::LDLT<PostureMatrix> ldlt(g);
+            PostureVector rhs = eo.transpose() * d;
+            a = ldlt.solve(rhs);
+        }
+        if (!a.allFinite()) return Status::error(EDOM, "completion: the %s solve is singular", square ? "paper" : "least-squares");
+    }
+    // Confidence: the probabilistic-PCA residual variance of the l-component
+    // model, which the coefficients cannot explain.
+    const double sigma2 = basis_->residualVariance(l);
+    for (int r = 0; r < h; ++r) {
+        const int i = indexHidden_[r];
+        x[i] = c[i] + e.row(i).head(l).dot(a);
+    }
+    double variance = 0.0;
+    for (int r = 0; r < h; ++r) {
+        const int i = indexHidden_[r];
+        double explained = 0.0;
+        for (int j = 0; j < l; ++j) explained += e(i, j) * e(i, j) * basis_->eigenvalues()[j];
+        variance += sigma2 + (k == 0 ? explained : 0.0);
+    }
+    result.variance = variance / h;
+    return Status::ok();
+}
+
+void PostureCompleter::completeRegularised(PostureVector &x, const PostureMask &mask, Completion &result)
+{
+    int h = 0;
+    const int k = split(mask, size_, indexObserved_, indexHidden_, h);
+    result.hidden = h;
+    if (h == 0) return;
+    if (k == 0) {
+        completeMean(x, mask, result);
+        return;
+    }
+    const PostureMatrix &s = covariance_;
+    PostureMatrix &soo = scratchA_;
+    soo.resize(k, k);
+    for (int c = 0; c < k; ++c)
+        for (int r = 0; r < k; ++r) soo(r, c) = s(indexObserved_[r], indexObserved_[c]);
+    soo.diagonal().array() += kJitter * (s.diagonal().mean() + 1e-12);
+    PostureMatrix &soh = scratchB_;
+    soh.resize(k, h);
+    for (int c = 0; c < h; ++c)
+        for (int r = 0; r < k; ++r) soh(r, c) = s(indexObserved_[r], indexHidden_[c]);
+    PostureVector &d = scratchV_;
+    d.resize(k);
+    for (int r = 0; r < k; ++r) d[r] = x[indexObserved_[r]] - mean_[indexObserved_[r]];
+
+    Eigen::LLT<PostureMatrix> llt(soo);
+    d = llt.solve(d);                       // S_oo⁻¹ (x_o − c_o)
+    PostureMatrix &w = scratchC_;
+    w = llt.solve(soh);                     // S_oo⁻¹ S_oh
+    double variance = 0.0;
+    for (int c = 0; c < h; ++c) {
+        const int i = indexHidden_[c];
+        x[i] = mean_[i] + soh.col(c).dot(d);
+        variance += s(i, i) - soh.col(c).dot(w.col(c));
+    }
+    result.variance = variance / h;
+}
+
+Status PostureCompleter::completeTemporal(PostureVector &x, const PostureMask &mask, double dt, Completion &result)
+{
+    const int m = size_;
+    const PostureMatrix &a = basis_->dynamics();
+    if (!haveState_) {
+        // Start from the (adapted) stationary distribution.
+        state_ = mean_;
+        stateCovariance_ = covariance_;
+        haveState_ = true;
+    } else {
+        if (!(dt >= 0.0) || !std::isfinite(dt))
+            return Status::error(EINVAL, "temporal completion: frame interval %g s", dt);
+        const double steps = dt * basis_->frameRate();
+        const long n = std::lround(steps);
+        if (std::fabs(steps - static_cast<double>(n)) > 0.1 || n > 1000)
+            return Status::error(EINVAL,
+                                 "temporal completion: a frame interval of %g s is not a whole number of the basis' "
+                                 "1/%g s (train the basis at this rate)",
+                                 dt, basis_->frameRate());
+        for (long step = 0; step < n; ++step) {
+            scratchV_ = state_ - mean_;
+            state_.noalias() = mean_ + a * scratchV_;
+            scratchA_.noalias() = a * stateCovariance_;
+            stateCovariance_.noalias() = scratchA_ * a.transpose();
+            stateCovariance_ += basis_->innovation();
+        }
+    }
+
+    int h = 0;
+    const int k = split(mask, size_, indexObserved_, indexHidden_, h);
+    if (k > 0) {
+        // Kalman update with the observed parameters: K = P_·o (P_oo + R)⁻¹.
+        PostureMatrix &soo = scratchA_;
+        soo.resize(k, k);
+        for (int c = 0; c < k; ++c)
+            for (int r = 0; r < k; ++r) soo(r, c) = stateCovariance_(indexObserved_[r], indexObserved_[c]);
+        soo.diagonal().array() += options_.observationVariance;
+        PostureMatrix &pxo = scratchB_;  // P_·o, m × k
+        pxo.resize(m, k);
+        for (int c = 0; c < k; ++c) pxo.col(c) = stateCovariance_.col(indexObserved_[c]);
+        PostureVector &innovation = scratchV_;
+        innovation.resize(k);
+        for (int r = 0; r < k; ++r) innovation[r] = x[indexObserved_[r]] - state_[indexObserved_[r]];
+        Eigen::LLT<PostureMatrix> llt(soo);
+        if (llt.info() != Eigen::Success) return Status::error(EDOM, "temporal completion: singular update");
+        PostureMatrix &gainT = scratchC_;  // Kᵀ = (P_oo + R)⁻¹ P_o·, k × m
+        gainT = llt.solve(pxo.transpose());
+        state_.noalias() += gainT.transpose() * innovation;
+        stateCovariance_.noalias() -= gainT.transpose() * pxo.transpose();
+        // Keep P symmetric against rounding.
+        scratchA_ = 0.5 * (stateCovariance_ + stateCovariance_.transpose());
+        stateCovariance_ = scratchA_;
+    }
+    double variance = 0.0;
+    for (int c = 0; c < h; ++c) {
+        const int i = indexHidden_[c];
+        x[i] = state_[i];
+        variance += stateCovariance_(i, i);
+    }
+    result.hidden = h;
+    result.variance = h ? variance / h : 0.0;
+    if (!state_.allFinite()) {
+        haveState_ = false;
+        return Status::error(EDOM, "temporal completion: the filter diverged (non-finite state); it restarts");
+    }
+    return Status::ok();
+}
+
+}  // namespace eigentrack

@@ -1,0 +1,236 @@
+// Completion of hidden posture parameters: each method against the answer
+// it must give, computed here independently with dense Eigen.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <memory>
+#include <random>
+
+#include "eigentrack/posture_completion.hpp"
+#include "posture_fixtures.hpp"
+
+namespace {
+
+using namespace eigentrack;
+
+constexpr int kM = 9;
+
+struct Fixture {
+    test::ThreeJointModel model = test::threeJointModel();
+    std::unique_ptr<EigenBasis> basis;
+    Eigen::VectorXd mean;
+    Eigen::MatrixXd v;
+    Eigen::VectorXd lambda;
+};
+
+// Data in a 3-dimensional subspace of R^9, plus a little isotropic noise.
+Fixture subspaceFixture(double noise)
+{
+    Fixture f;
+    std::mt19937 rng(21);
+    f.v = test::randomRotation(kM, rng);
+    f.mean = Eigen::VectorXd::LinSpaced(kM, 0.1, 0.9);
+    f.lambda = Eigen::VectorXd::Constant(kM, noise);
+    f.lambda.head(3) << 0.4, 0.2, 0.1;
+    auto statistics = std::make_unique<PostureStatistics>();
+    statistics->reset(kM, 30.0);
+    for (int i = 0; i < 5000; ++i) statistics->addFrame(test::gaussianSample(f.mean, f.v, f.lambda, rng));
+    BasisOptions options;
+    options.components = 3;
+    f.basis = test::buildBasis(f.model, *statistics, options);
+    return f;
+}
+
+PostureMask hideParameters(std::initializer_list<int> hidden)
+{
+    PostureMask mask = PostureMask::all(kM);
+    for (int i : hidden) mask.observed[i] = false;
+    return mask;
+}
+
+PostureVector inSubspace(const EigenBasis &basis, const Eigen::Vector3d &a)
+{
+    PostureVector x = basis.mean() + basis.eigenvectors().leftCols(3) * a;
+    return x;
+}
+
+Expected<Completion> run(const EigenBasis &basis, CompletionMethod method, PostureVector &x, const PostureMask &mask)
+{
+    auto completer = std::make_unique<PostureCompleter>();
+    CompletionOptions options;
+    options.method = method;
+    Status status = completer->configure(basis, options);
+    if (!status) return status;
+    return completer->complete(x, mask, 0.0);
+}
+
+TEST(Completion, PaperAndLeastSquaresAreExactForPosesInTheSubspace)
+{
+    Fixture f = subspaceFixture(0.0);
+    ASSERT_TRUE(f.basis);
+    const PostureVector truth = inSubspace(*f.basis, Eigen::Vector3d(0.3, -0.5, 0.2));
+    const PostureMask mask = hideParameters({0, 1, 2, 7});
+    for (CompletionMethod method : {CompletionMethod::Paper, CompletionMethod::LeastSquares}) {
+        PostureVector x = truth;
+        for (int i : {0, 1, 2, 7}) x[i] = 1e6;  // must not matter
+        Expected<Completion> result = run(*f.basis, method, x, mask);
+        ASSERT_TRUE(result) << result.status().message();
+        EXPECT_EQ(result->hidden, 4);
+        EXPECT_LT((x - truth).cwiseAbs().maxCoeff(), 1e-7) << completionMethodName(method);
+    }
+}
+
+TEST(Completion, RegularisedIsTheGaussianConditionalOfTheFullCovariance)
+{
+    Fixture f = subspaceFixture(0.01);
+    ASSERT_TRUE(f.basis);
+    PostureMatrix s;
+    f.basis->covariance(s);
+    const Eigen::MatrixXd cov = s;
+    const Eigen::VectorXd c = f.basis->mean();
+    const int hidden[] = {3, 4, 5};
+    const int observed[] = {0, 1, 2, 6, 7, 8};
+    Eigen::MatrixXd soo(6, 6), sho(3, 6);
+    for (int r = 0; r < 6; ++r)
+        for (int k = 0; k < 6; ++k) soo(r, k) = cov(observed[r], observed[k]);
+    for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 6; ++k) sho(r, k) = cov(hidden[r], observed[k]);
+    std::mt19937 rng(4);
+    PostureVector x = test::gaussianSample(f.mean, f.v, f.lambda, rng);
+    Eigen::VectorXd d(6);
+    for (int r = 0; r < 6; ++r) d[r] = x[observed[r]] - c[observed[r]];
+    const Eigen::VectorXd expected = Eigen::VectorXd(c(Eigen::seqN(3, 3))) + sho * soo.inverse() * d;
+    Eigen::MatrixXd shh(3, 3);
+    for (int r = 0; r < 3; ++r)
+        for (int k = 0; k < 3; ++k) shh(r, k) = cov(hidden[r], hidden[k]);
+    const double variance = (shh - sho * soo.inverse() * sho.transpose()).trace() / 3;
+
+    const PostureMask mask = hideParameters({3, 4, 5});
+    Expected<Completion> result = run(*f.basis, CompletionMethod::Regularised, x, mask);
+    ASSERT_TRUE(result);
+    for (int r = 0; r < 3; ++r) EXPECT_NEAR(x[3 + r], expected[r], 1e-7);
+    EXPECT_NEAR(result->variance, variance, 1e-9);
+    EXPECT_LT(result->variance, cov.diagonal().segment(3, 3).mean());
+}
+
+TEST(Completion, RegularisedIsDefinedWhenAlmostEverythingIsHidden)
+{
+    Fixture f = subspaceFixture(0.01);
+    PostureVector x = f.basis->mean();
+    x[8] += 0.3;
+    const PostureMask mask = hideParameters({0, 1, 2, 3, 4, 5, 6, 7});
+    Expected<Completion> result = run(*f.basis, CompletionMethod::Regularised, x, mask);
+    ASSERT_TRUE(result);
+    EXPECT_TRUE(x.allFinite());
+    EXPECT_EQ(x[8], f.basis->mean()[8] + 0.3);
+    // Everything hidden: the mean, with the prior variance.
+    PostureVector all = f.basis->mean();
+    all.array() += 5.0;
+    PostureMask none;
+    ASSERT_TRUE(run(*f.basis, CompletionMethod::Regularised, all, none));
+    EXPECT_LT((all - f.basis->mean()).cwiseAbs().maxCoeff(), 1e-15);
+}
+
+TEST(Completion, MeanFillsTheTrainingMean)
+{
+    Fixture f = subspaceFixture(0.01);
+    PostureVector x = PostureVector::Zero(kM);
+    ASSERT_TRUE(run(*f.basis, CompletionMethod::Mean, x, hideParameters({2, 5})));
+    EXPECT_EQ(x[2], f.basis->mean()[2]);
+    EXPECT_EQ(x[5], f.basis->mean()[5]);
+    EXPECT_EQ(x[0], 0.0);
+}
+
+TEST(Completion, TemporalFollowsTheDynamicsThroughAGapAndKeepsObservedValues)
+{
+    // Linear dynamics x_t − c = A (x_{t−1} − c) + w.
+    Fixture f;
+    std::mt19937 rng(9);
+    const Eigen::MatrixXd q = test::randomRotation(kM, rng);
+    const Eigen::MatrixXd a = q * Eigen::VectorXd::LinSpaced(kM, 0.98, 0.6).asDiagonal() * q.transpose();
+    const Eigen::VectorXd c = Eigen::VectorXd::Constant(kM, -0.1);
+    std::normal_distribution<double> normal(0.0, 0.05);
+    auto statistics = std::make_unique<PostureStatistics>();
+    statistics->reset(kM, 30.0);
+    Eigen::VectorXd x = c;
+    for (int t = 0; t < 60000; ++t) {
+        Eigen::VectorXd w(kM);
+        for (int i = 0; i < kM; ++i) w[i] = normal(rng);
+        x = c + a * (x - c) + w;
+        statistics->addFrame(PostureVector(x));
+    }
+    auto basis = test::buildBasis(f.model, *statistics);
+    ASSERT_TRUE(basis);
+    auto completer = std::make_unique<PostureCompleter>();
+    CompletionOptions options;
+    options.method = CompletionMethod::Temporal;
+    options.observationVariance = 1e-10;
+    ASSERT_TRUE(completer->configure(*basis, options));
+
+    const Eigen::VectorXd start = c + Eigen::VectorXd::LinSpaced(kM, 0.5, -0.5);
+    PostureVector seen = start;
+    ASSERT_TRUE(completer->complete(seen, PostureMask::all(kM), 0.0));
+    EXPECT_LT((Eigen::VectorXd(seen) - start).cwiseAbs().maxCoeff(), 1e-12);  // observed values are kept
+    // Everything hidden for 10 frames: the prediction c + A^n (x_0 − c).
+    Eigen::VectorXd expected = start;
+    const Eigen::MatrixXd learnt = basis->dynamics();
+    const Eigen::VectorXd learntMean = basis->mean();
+    for (int n = 1; n <= 10; ++n) {
+        PostureVector hidden = PostureVector::Constant(kM, 1e9);
+        Expected<Completion> result = completer->complete(hidden, PostureMask(), 1.0 / 30.0);
+        ASSERT_TRUE(result) << result.status().message();
+        expected = learntMean + learnt * (expected - learntMean);
+        EXPECT_LT((Eigen::VectorXd(hidden) - expected).cwiseAbs().maxCoeff(), 1e-8) << n;
+        EXPECT_EQ(result->hidden, kM);
+    }
+    PostureVector odd = start;
+    EXPECT_STREQ(completer->complete(odd, PostureMask(), 0.5 / 30.0).status().message(),
+                 "temporal completion: a frame interval of 0.0166667 s is not a whole number of the basis' 1/30 s "
+                 "(train the basis at this rate)");
+}
+
+TEST(Completion, AdaptiveMovesTheMeanTowardsThePerson)
+{
+    Fixture f = subspaceFixture(0.01);
+    auto completer = std::make_unique<PostureCompleter>();
+    CompletionOptions options;
+    options.method = CompletionMethod::Mean;
+    options.adaptive = true;
+    options.adaptivePriorFrames = 100;
+    options.adaptiveHalfLifeFrames = 1e12;  // no forgetting: an exact blend
+    ASSERT_TRUE(completer->configure(*f.basis, options));
+    const PostureVector person = f.basis->mean() + PostureVector::Constant(kM, 0.2);
+    for (int i = 0; i < 300; ++i) {
+        PostureVector x = person;
+        ASSERT_TRUE(completer->complete(x, PostureMask::all(kM), 1.0 / 30.0));
+    }
+    PostureVector x = person;
+    ASSERT_TRUE(completer->complete(x, hideParameters({4}), 1.0 / 30.0));
+    // 300 frames of the person against 100 of training: 3/4 of the way.
+    EXPECT_NEAR(x[4], f.basis->mean()[4] + 0.75 * 0.2, 1e-6);
+}
+
+TEST(Completion, RejectsBadInputWithAClearError)
+{
+    Fixture f = subspaceFixture(0.01);
+    auto completer = std::make_unique<PostureCompleter>();
+    PostureVector x = f.basis->mean();
+    EXPECT_STREQ(completer->complete(x, PostureMask::all(kM), 0.0).status().message(),
+                 "completion used before configure()");
+    CompletionOptions options;
+    options.components = 10;
+    EXPECT_STREQ(completer->configure(*f.basis, options).message(), "completion: l = 10 is not in 0..9");
+    options.components = 0;
+    ASSERT_TRUE(completer->configure(*f.basis, options));
+    x[1] = std::nan("");
+    EXPECT_STREQ(completer->complete(x, PostureMask::all(kM), 0.0).status().message(),
+                 "observed posture parameter 1 is not finite");
+    PostureVector shorter = PostureVector::Zero(6);
+    EXPECT_STREQ(completer->complete(shorter, PostureMask::all(6), 0.0).status().message(),
+                 "posture of 6 parameters for a basis of 9");
+    EXPECT_STREQ(parseCompletionMethod("kalman").status().message(),
+                 "unknown completion method 'kalman' (mean, paper, least-squares, regularised, temporal)");
+    EXPECT_EQ(*parseCompletionMethod("least-squares"), CompletionMethod::LeastSquares);
+}
+
+}  // namespace
