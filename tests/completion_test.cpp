@@ -165,6 +165,7 @@ TEST(Completion, TemporalFollowsTheDynamicsThroughAGapAndKeepsObservedValues)
     CompletionOptions options;
     options.method = CompletionMethod::Temporal;
     options.observationVariance = 1e-10;
+    options.meanReversion = 1.0;  // the dynamics exactly as learnt
     ASSERT_TRUE(completer->configure(*basis, options));
 
     const Eigen::VectorXd start = c + Eigen::VectorXd::LinSpaced(kM, 0.5, -0.5);
@@ -187,6 +188,35 @@ TEST(Completion, TemporalFollowsTheDynamicsThroughAGapAndKeepsObservedValues)
     EXPECT_STREQ(completer->complete(odd, PostureMask(), 0.5 / 30.0).status().message(),
                  "temporal completion: a frame interval of 0.0166667 s is not a whole number of the basis' 1/30 s "
                  "(train the basis at this rate)");
+}
+
+TEST(Completion, MeanReversionZeroHoldsAHiddenPartThatNothingCorrelatesWith)
+{
+    // With r = 0 the prediction is a random walk: a parameter hidden from
+    // the first frame of a gap keeps its last value while nothing observed
+    // moves.
+    Fixture f = subspaceFixture(0.01);
+    auto completer = std::make_unique<PostureCompleter>();
+    CompletionOptions options;
+    options.method = CompletionMethod::Temporal;
+    options.meanReversion = 0.0;
+    ASSERT_TRUE(completer->configure(*f.basis, options));
+    PostureVector seen = f.basis->mean();
+    seen[4] += 0.5;
+    ASSERT_TRUE(completer->complete(seen, PostureMask::all(kM), 0.0));
+    double held = 0.0;
+    for (int n = 0; n < 30; ++n) {
+        PostureVector x = seen;
+        x[4] = 1e9;
+        ASSERT_TRUE(completer->complete(x, hideParameters({4}), 1.0 / 30.0));
+        if (n == 0) held = x[4];
+        // The first estimate is the last observation through the filter's
+        // small measurement noise (1e-4 rad² against a 1e-2 prior).
+        EXPECT_NEAR(x[4], seen[4], 0.01);
+        EXPECT_NEAR(x[4], held, 1e-6) << n;
+    }
+    options.meanReversion = 1.5;
+    EXPECT_STREQ(completer->configure(*f.basis, options).message(), "completion: mean reversion 1.5 is not in [0, 1]");
 }
 
 TEST(Completion, AdaptiveMovesTheMeanTowardsThePerson)

@@ -395,3 +395,97 @@ TEST(Framing, AzimuthPlacesTheCameraAroundThePerson)
         EXPECT_NEAR(camera.R.determinant(), 1.0, 1e-12);
     }
 }
+
+namespace {
+
+host::Occluder boxAt(const Eigen::Vector3d &centre, const Eigen::Vector3d &halfSize,
+                     host::OccluderTexture texture = host::OccluderTexture::Stripes)
+{
+    host::Occluder o;
+    o.halfSize = halfSize;
+    o.texture = texture;
+    o.path = {{0.0, centre}};
+    return o;
+}
+
+}  // namespace
+
+TEST(Renderer, OccluderIsDrawnInDepthOrderWithTheBody)
+{
+    const Skeleton skeleton = oneJoint();
+    std::vector<std::uint8_t> luma;
+    std::vector<std::int16_t> segment;
+    std::vector<float> depth;
+    std::vector<host::CapsuleCoverage> coverage;
+    // A 40 mm wide panel in front of the capsule's middle: at 300 mm its
+    // image is u ∈ [146.7, 173.3].
+    Renderer(skeleton, shapeOf({kHorizontal}), lookingAlongMinusZ(), noiseless(),
+             {boxAt({0, 0, -305}, {20, 50, 5})})
+        .render(Pose::rest(skeleton), 0, luma, &segment, &depth, &coverage);
+    EXPECT_EQ(segment[120 * kWidth + 160], host::kOccluderPixel);
+    EXPECT_NEAR(depth[120 * kWidth + 160], 300.0, 1e-4);
+    EXPECT_EQ(segment[120 * kWidth + 140], 0);   // the capsule beside it
+    EXPECT_EQ(segment[95 * kWidth + 160], host::kOccluderPixel);  // above the capsule (v from 86.7 to 153.3)
+    EXPECT_EQ(segment[20 * kWidth + 160], -1);
+    ASSERT_EQ(coverage.size(), 1u);
+    EXPECT_GT(coverage[0].occludedSamples, 0);
+    EXPECT_EQ(coverage[0].occludedSamples + coverage[0].visibleSamples, coverage[0].samples);
+
+    // Behind the capsule it shows only around it.
+    Renderer(skeleton, shapeOf({kHorizontal}), lookingAlongMinusZ(), noiseless(),
+             {boxAt({0, 0, -705}, {20, 100, 5})})
+        .render(Pose::rest(skeleton), 0, luma, &segment, &depth, &coverage);
+    EXPECT_EQ(segment[120 * kWidth + 160], 0);
+    EXPECT_EQ(segment[95 * kWidth + 160], host::kOccluderPixel);
+    EXPECT_EQ(coverage[0].occludedSamples, 0);
+    EXPECT_EQ(coverage[0].visibleSamples, coverage[0].samples);
+}
+
+TEST(Renderer, FloorHidesThePartOfAnOccluderBelowIt)
+{
+    // The camera 1 m above a floor at y = −1000, looking along −Z; a box
+    // reaching from y = −1500 to −500 at 2 m: the floor is nearer than the
+    // box's front face below v = 120 + 200 · 1000 / 1990.
+    const Skeleton skeleton = oneJoint();
+    RenderOptions options = noiseless();
+    options.floor = true;
+    options.floorHeight = -1000;
+    options.wallDistanceMm = 6000;
+    const Renderer renderer(skeleton, shapeOf({capsule({0, 5000, -500}, {0, 5000, -500}, 1)}), lookingAlongMinusZ(),
+                            options, {boxAt({0, -1000, -2000}, {300, 500, 10})});
+    std::vector<std::uint8_t> luma;
+    std::vector<std::int16_t> segment;
+    renderer.render(Pose::rest(skeleton), 0, luma, &segment);
+    const int floorRow = static_cast<int>(std::ceil(120 + 200.0 * 1000 / 1990));
+    EXPECT_EQ(segment[(floorRow - 3) * kWidth + 160], host::kOccluderPixel);
+    EXPECT_EQ(segment[(floorRow + 3) * kWidth + 160], -1);
+}
+
+TEST(Renderer, OccluderTexturesAreStrongAndMoveWithThePath)
+{
+    const Skeleton skeleton = oneJoint();
+    const BodyShape nothing = shapeOf({capsule({0, 5000, -500}, {0, 5000, -500}, 1)});
+    for (host::OccluderTexture texture :
+         {host::OccluderTexture::Stripes, host::OccluderTexture::Checks, host::OccluderTexture::Noise}) {
+        host::Occluder o = boxAt({0, 0, -1000}, {400, 300, 10}, texture);
+        o.path = {{0.0, {0, 0, -1000}}, {1.0, {60, 0, -1000}}};  // 12 px per second at 990 mm
+        RenderOptions options = noiseless();
+        options.framesPerSecond = 10;
+        const Renderer renderer(skeleton, nothing, lookingAlongMinusZ(), options, {o});
+        std::vector<std::uint8_t> first, later;
+        renderer.render(Pose::rest(skeleton), 0, first);
+        renderer.render(Pose::rest(skeleton), 5, later);  // 0.5 s: 30 mm, about 6 px
+        double sum = 0, squares = 0, shifted = 0, fixed = 0;
+        int n = 0;
+        for (int v = 80; v < 160; v += 3)
+            for (int u = 100; u < 200; u += 3) {
+                const double g = first[v * kWidth + u];
+                sum += g, squares += g * g, ++n;
+                shifted += std::abs(later[v * kWidth + u + 6] - g);
+                fixed += std::abs(later[v * kWidth + u] - g);
+            }
+        const double spread = std::sqrt(squares / n - (sum / n) * (sum / n));
+        EXPECT_GT(spread, 30.0) << host::occluderTextureName(texture);
+        EXPECT_LT(shifted, 0.25 * fixed) << host::occluderTextureName(texture) << ": the texture moves with the box";
+    }
+}

@@ -343,10 +343,13 @@ Status writeBasisFile(const EigenBasis &basis, const char *path, BasisScalar sca
 
 namespace {
 
+// Four values to a line; every value but the first follows a comma.
+const char *separatorBefore(int i) { return i == 0 ? "\n    " : i % 4 ? ", " : ",\n    "; }
+
 void writeArray(std::FILE *f, const char *symbol, const char *name, const double *values, int count)
 {
     std::fprintf(f, "inline constexpr double %s_%s[%d] = {", symbol, name, count);
-    for (int i = 0; i < count; ++i) std::fprintf(f, "%s%.17g", i % 4 ? ", " : "\n    ", values[i]);
+    for (int i = 0; i < count; ++i) std::fprintf(f, "%s%.17g", separatorBefore(i), values[i]);
     std::fprintf(f, "\n};\n\n");
 }
 
@@ -355,7 +358,7 @@ void writeMatrix(std::FILE *f, const char *symbol, const char *name, const Postu
     const int m = static_cast<int>(matrix.rows());
     std::fprintf(f, "inline constexpr double %s_%s[%d] = {", symbol, name, m * m);
     for (int c = 0; c < m; ++c)
-        for (int r = 0; r < m; ++r) std::fprintf(f, "%s%.17g", (c * m + r) % 4 ? ", " : "\n    ", matrix(r, c));
+        for (int r = 0; r < m; ++r) std::fprintf(f, "%s%.17g", separatorBefore(c * m + r), matrix(r, c));
     std::fprintf(f, "\n};\n\n");
 }
 
@@ -392,7 +395,7 @@ Status writeBasisHeader(const EigenBasis &basis, const char *path, const char *s
     std::fprintf(f, "\n\n#include \"eigentrack/eigen_basis.hpp\"\n\n");
     std::fprintf(f, "inline constexpr const char *%s_jointNames[%d] = {", symbol, joints);
     for (int i = 0; i < joints; ++i) {
-        std::fputs(i % 4 ? ", " : "\n    ", f);
+        std::fputs(separatorBefore(i), f);
         writeEscaped(f, basis.jointName(i));
     }
     std::fprintf(f, "\n};\n\n");

@@ -106,6 +106,12 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     frame_ = 0;
     failingFrames_ = 0;
     for (int s = 0; s < sampleCount_; ++s) textureValid_[s] = previousValid_[s] = false;
+    for (int c = 0; c < kMaxCapsules; ++c) {
+        capsuleObserved_[c] = true;
+        capsuleStreak_[c] = 0;
+    }
+    for (int j = 0; j < kMaxJoints; ++j) jointObserved_[j] = true;
+    typicalSigmaTexture_ = 0;
     forwardKinematics(skeleton_, pose_, world_);
     body_.update(shape_, world_, camera_);
     ET_TRY(background_.reset(camera_.width, camera_.height));
@@ -122,7 +128,8 @@ void GradientTracker::predict(Pose &predicted) const
     if (!config_.useMotionPrior || frame_ < 1) return;
     const float g = config_.velocityDamping;
     for (int j = 0; j < skeleton_.jointCount(); ++j) {
-        if (!layout_.isFree(j)) continue;
+        // A joint the image did not see keeps the value its completion gave.
+        if (!layout_.isFree(j) || !jointObserved_[j]) continue;
         const Eigen::Vector3d v = logRotation(previousPose_.rotation[j].inverse() * pose_.rotation[j]);
         predicted.rotation[j] = (pose_.rotation[j] * expRotation(g * v)).normalized();
     }
@@ -134,6 +141,7 @@ void GradientTracker::predict(Pose &predicted) const
 void GradientTracker::updateVisibility()
 {
     const Eigen::Matrix3d &Rc = camera_.R;
+    for (int c = 0; c < kMaxCapsules; ++c) facingCount_[c] = visibleCount_[c] = 0;
     for (int s = 0; s < sampleCount_; ++s) {
         const SurfaceSample &sample = samples_[s];
         const RigidTransform &frame = world_.joint[sample.joint];
@@ -142,9 +150,11 @@ void GradientTracker::updateVisibility()
         visible_[s] = false;
         const double dist = pc.norm();
         if (pc.z() <= 1e-6 || -n.dot(pc) < config_.minFacing * dist) continue;
+        ++facingCount_[sample.capsule];
         Eigen::Vector2d uv;
         if (!camera_.project(pc, uv) || !camera_.isInside(uv, 2.0)) continue;
         visible_[s] = !body_.isOccluded(pc, sample.capsule);
+        visibleCount_[sample.capsule] += visible_[s];
     }
 }
 
@@ -344,8 +354,11 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
             w += wx;
             wr += wx * residualX_[i];
         }
-        if (w > 0) accumulate(features_[i].joint, pointWorld_[i], coupling_[i], wr / w, w);
+        if (w > 0 && capsuleObserved_[features_[i].capsule])
+            accumulate(features_[i].joint, pointWorld_[i], coupling_[i], wr / w, w);
     }
+    sigmaTexture_ = sigmaX;
+    sigmaTemporal_ = sigmaT;
     return sampled;
 }
 
@@ -400,7 +413,7 @@ int GradientTracker::buildContourRows(int level)
     if (!config_.useSilhouette) return 0;
     for (int ci = 0; ci < body_.capsuleCount(); ++ci) {
         const CapsuleGeometry &g = body_.capsule(ci);
-        if (!body_.bounds(ci).inFront) continue;
+        if (!body_.bounds(ci).inFront || !capsuleObserved_[ci]) continue;
         const Eigen::Vector3d axis = g.b - g.a;
         const double length = axis.norm();
         const Eigen::Vector3d d = length > 1e-9 ? Eigen::Vector3d(axis / length) : Eigen::Vector3d::UnitY();
@@ -450,7 +463,7 @@ int GradientTracker::buildAttractionRows(int level)
     int count = 0;
     const float s = 1.0f / (1 << level);
     for (int ci = 0; ci < body_.capsuleCount() && count < kMaxContourPoints; ++ci) {
-        if (!body_.bounds(ci).inFront) continue;
+        if (!body_.bounds(ci).inFront || !capsuleObserved_[ci]) continue;
         for (int k = 0; k < config_.contourPerCapsule && count < kMaxContourPoints - 1; ++k) {
             Eigen::Vector3d m, sides[2];
             if (!body_.sidePoints(ci, k, config_.contourPerCapsule, m, sides[0], sides[1])) continue;
@@ -570,6 +583,33 @@ void GradientTracker::addPriorRows(const Pose &predicted)
             }
         }
     }
+    if (prior_ && prior_->weight > 0.0) {
+        // −log N(x + Δ; c, P⁻¹) with dx/dω ≈ I: A += w·P, b −= w·P·(x − c).
+        const PostureLayout &pl = prior_->layout;
+        const int m = pl.size();
+        PostureVector x;
+        pl.postureFromPose(pose_, x);
+        const PostureVector r = prior_->precision * (x - prior_->mean);
+        const double w = prior_->weight * rotInfo / std::max(prior_->precision.diagonal().mean(), 1e-12);
+        for (int i = 0; i < pl.jointCount(); ++i) {
+            const int oi = layout_.rotationOffset(pl.joint(i));
+            if (oi < 0) continue;
+            for (int k = 0; k < pl.jointCount(); ++k) {
+                const int ok = layout_.rotationOffset(pl.joint(k));
+                if (ok < 0) continue;
+                A_.block<3, 3>(oi, ok) += w * prior_->precision.block<3, 3>(3 * i, 3 * k);
+            }
+            b_.segment<3>(oi) -= w * r.segment<3>(3 * i);
+        }
+        (void)m;
+    }
+    // Joints that are not observed are not solved: nothing in the image
+    // constrains them, and a child's rows would move them at random.
+    for (int j = 0; j < skeleton_.jointCount(); ++j) {
+        const int o = layout_.rotationOffset(j);
+        if (o < 0 || jointObserved_[j] || j == layout_.rootJoint()) continue;
+        for (int a = 0; a < 3; ++a) A_(o + a, o + a) += 1e4 * rotInfo;
+    }
     if (config_.useJointLimits && haveLimits_) {
         const double w = config_.jointLimitWeight * rotInfo;
         for (int j = 0; j < skeleton_.jointCount(); ++j) {
@@ -653,7 +693,8 @@ void GradientTracker::rememberFrame(bool keyframe)
     const float rate = config_.textureRefreshRate;
     for (int s = 0; s < sampleCount_; ++s) {
         previousValid_[s] = false;
-        if (!visible_[s]) continue;
+        // What covers a hidden segment is not the segment: remember nothing.
+        if (!visible_[s] || !capsuleObserved_[samples_[s].capsule]) continue;
         const SurfaceSample &sample = samples_[s];
         const Eigen::Vector3d pc = camera_.toCamera(world_.joint[sample.joint].apply(sample.local.cast<double>()));
         Eigen::Vector2d uv;
@@ -684,6 +725,85 @@ void GradientTracker::rememberFrame(bool keyframe)
         background_.update(pyramid_.level(0), mask_.view(), config_.backgroundRate, config_.backgroundStillGrey,
                            config_.backgroundStillFrames);
     }
+}
+
+void GradientTracker::assessSegments(TrackResult &result)
+{
+    int textured[kMaxCapsules] = {}, covered[kMaxCapsules] = {};
+    const ImageView<const std::uint8_t> fg = foreground_.level(0);
+    const float typical = typicalSigmaTexture_ > 0 ? typicalSigmaTexture_ : sigmaTexture_;
+    const float limit = config_.consistentSigmas * std::max(typical, config_.minSigmaGrey);
+    // The residuals of the last level-0 iteration, a fraction of a pixel
+    // from the final pose.
+    for (int i = 0; i < featureCount_; ++i) {
+        if (!sampled_[i] || std::isnan(residualX_[i])) continue;
+        const int c = features_[i].capsule;
+        ++textured[c];
+        if (std::fabs(residualX_[i]) <= limit) continue;
+        // A mismatch on the background is the tracker's error, not a cover.
+        Eigen::Vector2d uv;
+        if (!camera_.project(camera_.toCamera(pointWorld_[i]), uv)) continue;
+        const int x = static_cast<int>(uv.x() + 0.5), y = static_cast<int>(uv.y() + 0.5);
+        if (x < 0 || y < 0 || x >= fg.width || y >= fg.height) continue;
+        const std::uint8_t f = fg.at(x, y);
+        covered[c] += f != kForegroundUnknown && f >= kForegroundOne / 2;
+    }
+    for (int c = 0; c < shape_.count; ++c) {
+        float share = -1.0f;
+        const bool outOfSight = visibleCount_[c] < config_.minObservedPoints &&
+                                visibleCount_[c] < config_.minVisibleShare * facingCount_[c];
+        if (!config_.detectOcclusion) {
+            capsuleObserved_[c] = true;
+        } else if (outOfSight) {
+            // Out of the image or behind the body: a fact of geometry, no
+            // need to wait for confirmation.
+            capsuleObserved_[c] = false;
+            capsuleStreak_[c] = 0;
+        } else if (textured[c] >= config_.minObservedPoints) {
+            share = static_cast<float>(covered[c]) / static_cast<float>(textured[c]);
+            const bool wantsChange = capsuleObserved_[c] ? share > config_.hideAbove : share < config_.showBelow;
+            capsuleStreak_[c] = wantsChange ? capsuleStreak_[c] + 1 : 0;
+            const int needed = capsuleObserved_[c] ? config_.hideFrames : config_.showFrames;
+            if (capsuleStreak_[c] >= needed) {
+                capsuleObserved_[c] = !capsuleObserved_[c];
+                capsuleStreak_[c] = 0;
+            }
+        } else if (!capsuleObserved_[c]) {
+            // Back in view with too little remembered texture to compare:
+            // the geometry is all there is.
+            capsuleObserved_[c] = true;
+        }
+        result.capsuleObserved[c] = capsuleObserved_[c];
+        result.capsuleCovered[c] = share;
+    }
+    // Joints: observed when every capsule that moves with them is; a joint
+    // without capsules follows its children (children come after parents).
+    bool hasCapsule[kMaxJoints] = {};
+    for (int j = 0; j < skeleton_.jointCount(); ++j) jointObserved_[j] = true;
+    for (int c = 0; c < shape_.count; ++c) {
+        const int j = shape_.capsules[c].joint;
+        if (j < 0 || j >= skeleton_.jointCount()) continue;
+        jointObserved_[j] = (hasCapsule[j] ? jointObserved_[j] : true) && capsuleObserved_[c];
+        hasCapsule[j] = true;
+    }
+    bool childSeen[kMaxJoints] = {}, anyChild[kMaxJoints] = {};
+    for (int j = skeleton_.jointCount() - 1; j >= 0; --j) {
+        if (!hasCapsule[j] && anyChild[j]) jointObserved_[j] = childSeen[j];
+        const int parent = skeleton_.joint(j).parent;
+        if (parent >= 0) {
+            childSeen[parent] = anyChild[parent] ? (childSeen[parent] && jointObserved_[j]) : jointObserved_[j];
+            anyChild[parent] = true;
+        }
+    }
+    for (int j = 0; j < skeleton_.jointCount(); ++j) result.jointObserved[j] = jointObserved_[j];
+}
+
+void GradientTracker::setHiddenRotations(const Pose &completed)
+{
+    for (int j = 0; j < skeleton_.jointCount(); ++j)
+        if (layout_.isFree(j) && !jointObserved_[j] && j != layout_.rootJoint()) pose_.rotation[j] = completed.rotation[j];
+    forwardKinematics(skeleton_, pose_, world_);
+    body_.update(shape_, world_, camera_);
 }
 
 void GradientTracker::recover()
@@ -735,6 +855,7 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
 
     forwardKinematics(skeleton_, pose_, world_);
     body_.update(shape_, world_, camera_);
+    assessSegments(result);
     float overlap = config_.useSilhouette ? measureOverlap() : -1.0f;
     if (overlap >= 0 && overlap < config_.lostOverlap) ++failingFrames_;
     else failingFrames_ = 0;
@@ -754,7 +875,11 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
     }
     result.silhouetteOverlap = overlap;
     const bool keyframe = overlap < 0 ? false : overlap >= config_.keyframeOverlap;
-    if (keyframe) keyframePose_ = pose_;
+    if (keyframe) {
+        keyframePose_ = pose_;
+        typicalSigmaTexture_ = typicalSigmaTexture_ > 0 ? 0.9f * typicalSigmaTexture_ + 0.1f * sigmaTexture_
+                                                        : sigmaTexture_;
+    }
     previousPose_ = last;
     rememberFrame(keyframe);
     return Status::ok();

@@ -63,12 +63,16 @@ Status PostureCompleter::configure(const EigenBasis &basis, const CompletionOpti
     if (!(options.observationVariance > 0.0))
         return Status::error(EINVAL, "completion: observation variance %g is not positive",
                              options.observationVariance);
+    if (!(options.meanReversion >= 0.0 && options.meanReversion <= 1.0))
+        return Status::error(EINVAL, "completion: mean reversion %g is not in [0, 1]", options.meanReversion);
     if (options.adaptive && !(options.adaptivePriorFrames > 0.0 && options.adaptiveHalfLifeFrames > 0.0))
         return Status::error(EINVAL, "completion: adaptive prior frames and half-life must be positive");
     basis_ = &basis;
     options_ = options;
     size_ = basis.size();
     kept_ = options.components > 0 ? options.components : basis.kept();
+    dynamics_ = options.meanReversion * basis.dynamics();
+    dynamics_.diagonal().array() += 1.0 - options.meanReversion;
     reset();
     return Status::ok();
 }
@@ -271,7 +275,7 @@ void PostureCompleter::completeRegularised(PostureVector &x, const PostureMask &
 Status PostureCompleter::completeTemporal(PostureVector &x, const PostureMask &mask, double dt, Completion &result)
 {
     const int m = size_;
-    const PostureMatrix &a = basis_->dynamics();
+    const PostureMatrix &a = dynamics_;
     if (!haveState_) {
         // Start from the (adapted) stationary distribution.
         state_ = mean_;

@@ -16,12 +16,17 @@ constexpr Subcommand kSubcommands[] = {
     {"render", eigentrack::cli::render, "render a ground-truth sequence from BVH motion"},
     {"track", eigentrack::cli::track, "track a person in recorded frames"},
     {"eval", eigentrack::cli::eval, "score tracked motion against the truth"},
+    {"train", eigentrack::cli::train, "learn the posture eigenbasis from motion capture"},
+    {"inspect", eigentrack::cli::inspect, "print a posture basis file"},
+    {"complete", eigentrack::cli::complete, "fill in hidden joints of a motion from the eigenbasis"},
+    {"complete-bench", eigentrack::cli::completeBench, "benchmark the completion methods on held-out motion"},
+    {"overlay", eigentrack::cli::overlay, "draw the tracked body over the frames; angle plot"},
 };
 
 void printUsage(std::FILE *out)
 {
     std::fprintf(out, "usage: eigentrack <command> [options]\n\ncommands:\n");
-    for (const auto &c : kSubcommands) std::fprintf(out, "  %-10s %s\n", c.name, c.summary);
+    for (const auto &c : kSubcommands) std::fprintf(out, "  %-15s %s\n", c.name, c.summary);
     std::fprintf(out, "\n'eigentrack <command> --help' describes each command.\n");
 }
 

@@ -16,6 +16,8 @@
 #include "eigentrack/host/cli.hpp"
 #include "eigentrack/host/framing.hpp"
 #include "eigentrack/host/motion.hpp"
+#include "eigentrack/host/occluder.hpp"
+#include "eigentrack/host/occluder_border.hpp"
 #include "eigentrack/host/occlusion.hpp"
 #include "eigentrack/host/png.hpp"
 #include "eigentrack/host/renderer.hpp"
@@ -93,7 +95,8 @@ int run(int argc, char **argv)
     host::CommandLine cl("render",
                          "Renders a ground-truth sequence folder from BVH motion: video.y4m, camera.json,\n"
                          "shape.json, truth.bvh (frame i of its MOTION is the pose in video frame i) and\n"
-                         "occlusion.json (per frame, the joints hidden by the body or outside the image).");
+                         "occlusion.json (per frame, the joints hidden by the body, by an occluder or outside the\n"
+                         "image); occluders.json when there are occluders.");
     cl.option("motion", "BVH clip to render (required)")
         .option("out", "output folder, created when missing (required)")
         .option("shape", "shape.json for the capsules (default: the documented default shape)")
@@ -123,7 +126,13 @@ int run(int argc, char **argv)
         .option("samples", "samples per pixel along each axis (anti-aliasing)", "3")
         .option("seed", "sensor noise seed", "1")
         .option("colour", "video colour space: mono (Cmono) or 420jpeg (C420jpeg, grey chroma)", "mono")
-        .option("preview", "also write the first frame as this PNG file");
+        .option("preview", "also write the first frame as this PNG file")
+        .option("occluder", "a panel hiding a body part over a window, PART:BEGIN-END[:TEXTURE] (seconds), "
+                            "e.g. left-leg:2-4 (PART: left-arm, right-arm, left-leg, right-leg, both-arms, both-legs, "
+                            "head-neck; TEXTURE: stripes, checks, noise); repeatable")
+        .option("occluders", "occluder file (JSON: boxes with paths, or presets; docs/renderer.md)")
+        .option("frame-cut", "choose the focal length so that a part leaves the image over a window, "
+                             "EDGE:PART:BEGIN-END, e.g. bottom:both-legs:6-9 (EDGE: bottom, top, left, right)");
     if (!cl.parse(argc, argv)) return cl.helpShown() ? 0 : 2;
     if (!cl.has("motion")) throw std::runtime_error("--motion is required (see --help)");
     if (!cl.has("out")) throw std::runtime_error("--out is required (see --help)");
@@ -151,6 +160,21 @@ int run(int argc, char **argv)
     if (options.samplesPerAxis < 1 || options.samplesPerAxis > 8)
         throw std::runtime_error("--samples must be 1 to 8");
     const Y4mColour colour = parseColour(cl.get("colour"));
+    std::vector<host::OccluderPreset> presets;
+    for (const std::string &text : cl.getAll("occluder")) presets.push_back(host::parseOccluderPreset(text));
+    std::vector<host::Occluder> occluders;
+    if (cl.has("occluders")) {
+        const host::OccluderSpec spec = host::loadOccluderSpec(cl.get("occluders"));
+        occluders = spec.boxes;
+        presets.insert(presets.end(), spec.presets.begin(), spec.presets.end());
+    }
+    const bool frameCut = cl.has("frame-cut");
+    host::FrameCut cut;
+    if (frameCut) {
+        cut = host::parseFrameCut(cl.get("frame-cut"));
+        if (cl.has("focal-px") || cl.has("person-height-px"))
+            throw std::runtime_error("--frame-cut chooses the focal length: leave out --focal-px and --person-height-px");
+    }
 
     const host::Motion source = host::loadMotion(cl.get("motion"));
     const Skeleton &skeleton = source.skeleton;
@@ -177,6 +201,9 @@ int run(int argc, char **argv)
         if (cl.has("camera-height-m")) framing.heightMm = 1000 * cl.getDouble("camera-height-m");
         if (cl.has("focal-px")) framing.focalPx = cl.getDouble("focal-px");
         if (cl.has("person-height-px")) framing.personHeightPx = cl.getDouble("person-height-px");
+        // The cut chooses the focal length; fitting the whole window first
+        // could refuse a view the cut does not need.
+        if (frameCut) framing.focalPx = 1;
         const int width = cl.getInt("width"), height = cl.getInt("height");
         if (width < 8 || height < 8 || width > 8192 || height > 8192)
             throw std::runtime_error("the image size " + std::to_string(width) + "x" + std::to_string(height) +
@@ -184,7 +211,16 @@ int run(int argc, char **argv)
         camera = host::frameCamera(extent, shape.mmPerUnit, width, height, framing);
     }
 
+    host::FrameCutFit cutFit;
+    if (frameCut) {
+        cutFit = host::fitFrameCut(cut, shape, motion, fps, camera);
+        camera = cutFit.camera;
+    }
+    for (const host::OccluderPreset &preset : presets)
+        occluders.push_back(host::presetOccluder(preset, shape, motion, fps, camera, extent.floorHeight));
+
     options.floorHeight = extent.floorHeight;
+    options.framesPerSecond = fps;
     // The wall stands 2.5 m behind the person, wherever the camera is.
     const Eigen::Vector3d toPerson = extent.hipCentre - camera.centre();
     options.wallDistanceMm = std::hypot(toPerson.x(), toPerson.z()) * shape.mmPerUnit + 2500.0;
@@ -197,6 +233,9 @@ int run(int argc, char **argv)
     check(saveCamera((out / "camera.json").string().c_str(), camera));
     check(saveShape((out / "shape.json").string().c_str(), skeleton, shape));
     host::saveMotion((out / "truth.bvh").string(), motion);
+    std::error_code ignored;
+    if (!occluders.empty()) host::saveOccluders((out / "occluders.json").string(), occluders);
+    else fs::remove(out / "occluders.json", ignored);
 
     int fpsNum, fpsDen;
     frameRateFraction(fps, fpsNum, fpsDen);
@@ -204,17 +243,26 @@ int run(int argc, char **argv)
     check(video.open((out / "video.y4m").string().c_str(), camera.width, camera.height, fpsNum, fpsDen,
                      colour));
 
-    const host::Renderer renderer(skeleton, shape, camera, options);
+    const host::Renderer renderer(skeleton, shape, camera, options, occluders);
     const bool terminal = isatty(STDERR_FILENO);
     const auto started = std::chrono::steady_clock::now();
     host::OcclusionWriter occlusion((out / "occlusion.json").string(), host::OcclusionThresholds());
     std::vector<std::uint8_t> luma;
     std::vector<host::CapsuleCoverage> coverage;
     Pose pose = Pose::rest(skeleton);
+    int occludedFrames = 0, outOfFrameFrames = 0;
     for (int i = 0; i < motion.frameCount(); ++i) {
         poseFromChannels(skeleton, motion.frames[i].data(), pose);
         renderer.render(pose, i, luma, nullptr, nullptr, &coverage);
-        occlusion.writeFrame(skeleton, host::hiddenJoints(skeleton, shape, coverage));
+        const std::vector<host::HiddenJoint> hidden = host::hiddenJoints(skeleton, shape, coverage);
+        occlusion.writeFrame(skeleton, hidden);
+        bool behindOccluder = false, outOfFrame = false;
+        for (const host::HiddenJoint &h : hidden) {
+            behindOccluder = behindOccluder || h.why == "occluder";
+            outOfFrame = outOfFrame || h.why == "out-of-frame";
+        }
+        occludedFrames += behindOccluder;
+        outOfFrameFrames += outOfFrame;
         check(video.writeFrame(ImageView<const std::uint8_t>(luma.data(), camera.width, camera.height)));
         if (i == 0 && cl.has("preview")) host::writePng(cl.get("preview"), camera.width, camera.height, 1, luma);
         if (terminal && (i % 10 == 9 || i + 1 == motion.frameCount()))
@@ -222,6 +270,17 @@ int run(int argc, char **argv)
     }
     check(video.close());
     occlusion.close();
+    if (frameCut)
+        std::fprintf(stderr,
+                     "%seigentrack render: frame cut: %s out of the %s edge in %d of %d frames in %g-%g s, "
+                     "and in %d of the %d others (partly in %d; focal %.1f px)\n",
+                     terminal ? "\n" : "", cut.part.c_str(), host::imageEdgeName(cut.edge), cutFit.windowCut,
+                     cutFit.windowFrames, cut.beginSeconds, cut.endSeconds, cutFit.otherCut, cutFit.otherFrames,
+                     cutFit.otherTouched, camera.fx);
+    if (!occluders.empty() || frameCut || outOfFrameFrames > 0)
+        std::fprintf(stderr, "%seigentrack render: %d occluder(s); joints behind an occluder in %d frames, out of frame "
+                     "in %d (occlusion.json)\n", terminal && !frameCut ? "\n" : "", static_cast<int>(occluders.size()),
+                     occludedFrames, outOfFrameFrames);
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     std::fprintf(stderr, "%seigentrack render: %d frames of %dx%d at %g fps in %.1f s (%.1f ms/frame) -> %s\n",
                  terminal ? "\n" : "", motion.frameCount(), camera.width, camera.height, fps, elapsed,

@@ -11,7 +11,9 @@
 #include "commands.hpp"
 #include "eigentrack/bvh.hpp"
 #include "eigentrack/camera.hpp"
+#include "eigentrack/basis_file.hpp"
 #include "eigentrack/gradient_tracker.hpp"
+#include "eigentrack/posture_tracker.hpp"
 #include "eigentrack/host/cli.hpp"
 #include "eigentrack/json.hpp"
 #include "eigentrack/host/joint_limits_io.hpp"
@@ -26,6 +28,8 @@ namespace {
 // The tracker and the frame buffer are megabytes: keep them off the stack.
 struct TrackingSession {
     GradientTracker tracker;
+    EigenBasis basis;
+    PostureTracker posture;
     ImageBuffer<std::uint8_t, kMaxImagePixels> frame;
     Y4mReader video;
 };
@@ -47,6 +51,7 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
     if (cl.flagSet("no-joint-limits")) config.useJointLimits = false;
     if (cl.flagSet("no-temporal")) config.useTemporal = false;
     if (cl.flagSet("recover-on-loss")) config.recoverOnLoss = true;
+    if (cl.flagSet("no-occlusion")) config.detectOcclusion = false;
     // --set name=value for the numeric fields of TrackerConfig.
     struct Field {
         const char *name;
@@ -81,6 +86,13 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
         {"iterations2", nullptr, &config.iterations[2]},
         {"iterations3", nullptr, &config.iterations[3]},
         {"contour_per_capsule", nullptr, &config.contourPerCapsule},
+        {"min_observed_points", nullptr, &config.minObservedPoints},
+        {"consistent_sigmas", &config.consistentSigmas, nullptr},
+        {"hide_above", &config.hideAbove, nullptr},
+        {"show_below", &config.showBelow, nullptr},
+        {"min_visible_share", &config.minVisibleShare, nullptr},
+        {"hide_frames", nullptr, &config.hideFrames},
+        {"show_frames", nullptr, &config.showFrames},
         {"min_features_per_capsule", nullptr, &config.minFeaturesPerCapsule},
     };
     for (const std::string &assignment : cl.getAll("set")) {
@@ -102,10 +114,14 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
     return config;
 }
 
-// One log line, through the core's JSON writer.
-std::string jsonLine(const TrackResult &r, double ms)
+// One log line, through the core's JSON writer. "observed" and "completed"
+// list the joints solved from the image and the ones filled in by the
+// completion (docs/tracker.md, "The log"); the overlay colours by them.
+std::string jsonLine(const Skeleton &skeleton, const ParameterLayout &layout, const PostureFrame &p, bool completing,
+                     double ms)
 {
-    char buf[512];
+    const TrackResult &r = p.tracking;
+    char buf[8192];
     JsonWriter json(buf, sizeof(buf));
     json.beginObject(true);
     json.key("frame"), json.integer(r.frame);
@@ -116,6 +132,17 @@ std::string jsonLine(const TrackResult &r, double ms)
     json.key("residual_grey"), json.number(r.residualGrey);
     json.key("lost"), json.boolean(r.lost);
     json.key("recovered"), json.boolean(r.recovered);
+    json.key("observed");
+    json.beginArray(true);
+    for (int j = 0; j < skeleton.jointCount(); ++j)
+        if (layout.isFree(j) && !p.completed[j]) json.string(skeleton.joint(j).name);
+    json.endArray();
+    json.key(completing ? "completed" : "frozen");
+    json.beginArray(true);
+    for (int j = 0; j < skeleton.jointCount(); ++j)
+        if (p.completed[j]) json.string(skeleton.joint(j).name);
+    json.endArray();
+    if (completing) json.key("completion_variance_deg2"), json.number(p.completion.variance * (180 / M_PI) * (180 / M_PI));
     json.key("ms"), json.number(ms);
     json.endObject();
     check(json.status("log line"));
@@ -136,8 +163,6 @@ int run(const host::CommandLine &cl)
     if (video.empty() || cameraPath.empty() || skeletonPath.empty())
         throw std::runtime_error("give --sequence DIR, or --video, --camera and --skeleton");
     if (!cl.has("out")) throw std::runtime_error("--out tracked.bvh is required");
-    if (cl.has("basis"))
-        throw std::runtime_error("--basis: posture eigenbasis files are not supported by this build yet");
 
     const host::Motion skeletonMotion = host::loadMotion(skeletonPath);
     const Skeleton &skeleton = skeletonMotion.skeleton;
@@ -174,10 +199,25 @@ int run(const host::CommandLine &cl)
                                  std::to_string(camera->width) + "x" + std::to_string(camera->height));
     const TrackerConfig config = configFromCommandLine(cl);
     check(session->tracker.configure(skeleton, shape, *layout, *camera, config, haveLimits ? &limits : nullptr));
+    const double fps = session->video.frameRate();
+    const bool completing = cl.has("basis") && !cl.flagSet("no-completion");
+    if (completing) check(readBasisFile(cl.get("basis").c_str(), session->basis));
+    CompletionOptions completion;
+    if (cl.get("config") == "paper") completion.method = CompletionMethod::Paper;
+    if (cl.has("completion")) {
+        Expected<CompletionMethod> method = parseCompletionMethod(cl.get("completion").c_str());
+        check(method.status(), "--completion");
+        completion.method = *method;
+    }
+    completion.adaptive = cl.flagSet("adaptive");
+    if (cl.has("shrinkage")) completion.shrinkage = cl.getDouble("shrinkage");
+    const double priorWeight = cl.has("prior-weight") ? cl.getDouble("prior-weight") : 0.0;
+    check(session->posture.configure(session->tracker, skeleton, completing ? &session->basis : nullptr, completion,
+                                     1.0 / fps, priorWeight),
+          completing ? cl.get("basis") : "");
 
     const std::string outPath = cl.get("out");
     BvhWriter writer;
-    const double fps = session->video.frameRate();
     check(writer.open(outPath.c_str(), skeleton, 1.0 / fps));
     std::FILE *log = nullptr;
     if (cl.has("log")) {
@@ -199,19 +239,19 @@ int run(const host::CommandLine &cl)
         Status st = session->video.readFrame(session->frame);
         if (isEndOfStream(st)) break;
         check(st);
-        TrackResult result;
+        PostureFrame result;
         const auto t0 = std::chrono::steady_clock::now();
-        if (f == 0) check(session->tracker.initialize(session->frame.view(), pose), video + ": frame 0");
-        else check(session->tracker.track(session->frame.view(), result), video + ": frame " + std::to_string(f));
+        if (f == 0) check(session->posture.initialize(session->frame.view(), pose), video + ": frame 0");
+        else check(session->posture.track(session->frame.view(), result), video + ": frame " + std::to_string(f));
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         if (f > 0) times.push_back(ms);
-        lostFrames += result.lost;
+        lostFrames += result.tracking.lost;
         channelsFromPose(skeleton, session->tracker.pose(), reference.data(), channels.data());
         reference = channels;
         check(writer.writeFrame(channels.data()));
         if (log) {
-            result.frame = f;
-            std::fprintf(log, "%s\n", jsonLine(result, ms).c_str());
+            result.tracking.frame = f;
+            std::fprintf(log, "%s\n", jsonLine(skeleton, *layout, result, completing, ms).c_str());
         }
         if (!quiet && (f % 30 == 0 || f + 1 == total))
             std::fprintf(stderr, "\rtrack: frame %d/%d", f + 1, total), std::fflush(stderr);
@@ -239,7 +279,12 @@ int track(int argc, char **argv)
         .option("skeleton", "BVH whose hierarchy is tracked; its MOTION gives the initial pose")
         .option("shape", "shape.json (default: capsules from the bone lengths)")
         .option("init-frame", "initial pose = this frame of the skeleton's MOTION", "0")
-        .option("basis", "posture eigenbasis (not supported by this build yet)")
+        .option("basis", "posture eigenbasis (.etb) that completes the joints the image does not show")
+        .option("completion", "mean | paper | least-squares | regularised | temporal (default: temporal; paper with --config paper)")
+        .flag("adaptive", "adapt the completion's statistics to the tracked person")
+        .option("prior-weight", "weight of the eigenbasis prior in the tracker's normal equations (0: none)")
+        .option("shrinkage", "shrink the basis covariance towards its diagonal by this share (0..1)")
+        .flag("no-completion", "hidden joints keep their last observed value")
         .option("out", "tracked motion (BVH)")
         .option("log", "per-frame JSON-lines log")
         .option("config", "tracker configuration: default | paper", "default")
@@ -256,6 +301,7 @@ int track(int argc, char **argv)
         .flag("no-joint-limits", "disable the joint limits")
         .flag("no-temporal", "disable the frame-to-frame brightness term")
         .flag("recover-on-loss", "reset to the last confident posture when tracking is lost")
+        .flag("no-occlusion", "solve every segment, never judge one hidden (no completion)")
         .flag("quiet", "no progress output");
     if (!cl.parse(argc, argv)) return cl.helpShown() ? 0 : 2;
     try {

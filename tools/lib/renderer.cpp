@@ -113,9 +113,10 @@ struct Renderer::PlacedCapsule {
 };
 
 Renderer::Renderer(const Skeleton &skeleton, const BodyShape &shape, const Camera &camera,
-                   const RenderOptions &options)
-    : skeleton_(skeleton), shape_(shape), camera_(camera), options_(options)
+                   const RenderOptions &options, const std::vector<Occluder> &occluders)
+    : skeleton_(skeleton), shape_(shape), camera_(camera), options_(options), occluders_(occluders)
 {
+    if (!(options_.framesPerSecond > 0)) options_.framesPerSecond = 30;
     unitsPerMm_ = 1.0 / (shape.mmPerUnit > 0 ? shape.mmPerUnit : 10.0);
     cameraCentre_ = camera.centre();
     options_.samplesPerAxis = std::clamp(options_.samplesPerAxis, 1, 8);
@@ -171,6 +172,16 @@ double Renderer::backgroundShade(const Eigen::Vector3d &d, const Eigen::Vector3d
     case BackgroundTexture::Flat: break;
     }
     return factor * (options_.backgroundBrightness + options_.backgroundContrast * pattern);
+}
+
+double Renderer::backgroundDistance(const Eigen::Vector3d &d, const Eigen::Vector3d &wallNormal) const
+{
+    const Eigen::Vector3d c = cameraCentre_;
+    double s = std::numeric_limits<double>::infinity();
+    if (d.dot(wallNormal) > 1e-9) s = options_.wallDistanceMm * unitsPerMm_ / d.dot(wallNormal);
+    if (options_.floor && d.y() < -1e-9 && c.y() > options_.floorHeight)
+        s = std::min(s, (options_.floorHeight - c.y()) / d.y());
+    return s;
 }
 
 void Renderer::renderBackground()
@@ -234,6 +245,36 @@ double Renderer::shadeBody(const PlacedCapsule &capsule, int capsuleIndex, const
         shade += s.specular * std::pow(std::max(0.0, normal.dot(halfway)), s.exponent);
     }
     return shade;
+}
+
+double Renderer::shadeOccluder(const Occluder &occluder, const Eigen::Vector3d &local,
+                               const Eigen::Vector3d &localNormal, const Eigen::Vector3d &normal,
+                               const Eigen::Vector3d &light) const
+{
+    // Face coordinates in millimetres: the first runs horizontally on the
+    // upright faces, so stripes stand vertical and cross the image as the
+    // occluder moves sideways.
+    const Eigen::Vector3d mm = local / unitsPerMm_;
+    const Eigen::Vector3d n = localNormal.cwiseAbs();
+    double a, b;
+    if (n.z() >= n.x() && n.z() >= n.y()) a = mm.x(), b = mm.y();
+    else if (n.x() >= n.y()) a = mm.z(), b = mm.y();
+    else a = mm.x(), b = mm.z();
+    const double w = 2 * kPi / occluder.periodMm;
+    double pattern = 0;
+    switch (occluder.texture) {
+    case OccluderTexture::Stripes: pattern = std::tanh(3 * std::sin(w * a)); break;
+    case OccluderTexture::Checks: pattern = std::tanh(3 * std::sin(w * a)) * std::tanh(3 * std::sin(w * b)); break;
+    case OccluderTexture::Noise: {
+        const double f = 2.0 / occluder.periodMm;
+        const std::uint32_t seed = options_.textureSeed + 5000 + static_cast<std::uint32_t>(&occluder - occluders_.data());
+        pattern = std::clamp(1.6 * (valueNoise2(a * f, b * f, seed) + 0.5 * valueNoise2(2 * a * f + 7.1, 2 * b * f + 3.7, seed + 1)),
+                             -1.0, 1.0);
+        break;
+    }
+    }
+    const Shading s = shadingFor(options_.lighting);
+    return (occluder.brightness + occluder.contrast * pattern) * (s.ambient + s.diffuse * std::max(0.0, normal.dot(light)));
 }
 
 void Renderer::render(const Pose &pose, int frameIndex, std::vector<std::uint8_t> &luma,
@@ -302,6 +343,41 @@ void Renderer::render(const Pose &pose, int frameIndex, std::vector<std::uint8_t
         }
     }
 
+    // The occluders where they are now, bounded on the screen by their corners.
+    struct PlacedBox {
+        PlacedOccluder box;
+        int u0 = 0, u1 = -1, v0 = 0, v1 = -1;
+    };
+    const double seconds = frameIndex / options_.framesPerSecond;
+    std::vector<PlacedBox> boxes(occluders_.size());
+    for (std::size_t k = 0; k < occluders_.size(); ++k) {
+        PlacedBox &b = boxes[k];
+        b.box = placeOccluder(occluders_[k], seconds);
+        double um = std::numeric_limits<double>::infinity(), uM = -um, vm = um, vM = -um;
+        bool straddles = false;
+        for (int corner = 0; corner < 8; ++corner) {
+            const Eigen::Vector3d signs(corner & 1 ? 1 : -1, corner & 2 ? 1 : -1, corner & 4 ? 1 : -1);
+            const Eigen::Vector3d c = camera_.toCamera(b.box.centre + b.box.R * signs.cwiseProduct(b.box.halfSize));
+            Eigen::Vector2d uv;
+            if (!camera_.project(c, uv) || c.z() < 1e-6) {
+                straddles = true;
+                break;
+            }
+            um = std::min(um, uv.x()), uM = std::max(uM, uv.x()), vm = std::min(vm, uv.y()), vM = std::max(vM, uv.y());
+        }
+        if (straddles) {
+            b.u0 = 0, b.u1 = w - 1, b.v0 = 0, b.v1 = h - 1;
+        } else {
+            if (uM + 1 < 0 || vM + 1 < 0 || um - 1 > w - 1 || vm - 1 > h - 1) continue;
+            b.u0 = std::max(0, static_cast<int>(std::floor(um - 1)));
+            b.u1 = std::min(w - 1, static_cast<int>(std::ceil(uM + 1)));
+            b.v0 = std::max(0, static_cast<int>(std::floor(vm - 1)));
+            b.v1 = std::min(h - 1, static_cast<int>(std::ceil(vM + 1)));
+        }
+        U0 = std::min(U0, b.u0), U1 = std::max(U1, b.u1);
+        V0 = std::min(V0, b.v0), V1 = std::max(V1, b.v1);
+    }
+
     std::vector<float> image = background_;
     const std::size_t pixels = static_cast<std::size_t>(w) * h;
     if (segmentId) segmentId->assign(pixels, -1);
@@ -309,35 +385,66 @@ void Renderer::render(const Pose &pose, int frameIndex, std::vector<std::uint8_t
 
     const Eigen::Vector3d light = lightDirection(frameIndex);
     const Eigen::Vector3d forward = camera_.R.row(2).transpose();
+    const Eigen::Vector3d wallNormal = horizontal(forward);
     const int n = options_.samplesPerAxis;
     int candidates[kMaxCapsules];
     int hits[kMaxCapsules];
     double nearest[kMaxCapsules];
+    std::vector<int> boxCandidates(boxes.size());
     for (int v = V0; v <= V1; ++v)
         for (int u = U0; u <= U1; ++u) {
-            int candidateCount = 0;
+            int candidateCount = 0, boxCount = 0;
             for (int k = 0; k < shape_.count; ++k) {
                 const PlacedCapsule &p = placed[k];
                 if (u >= p.u0 && u <= p.u1 && v >= p.v0 && v <= p.v1) candidates[candidateCount++] = k;
             }
-            if (candidateCount == 0) continue;
+            for (std::size_t k = 0; k < boxes.size(); ++k)
+                if (u >= boxes[k].u0 && u <= boxes[k].u1 && v >= boxes[k].v0 && v <= boxes[k].v1)
+                    boxCandidates[boxCount++] = static_cast<int>(k);
+            if (candidateCount == 0 && boxCount == 0) continue;
             const std::size_t index = static_cast<std::size_t>(v) * w + u;
             std::fill(hits, hits + candidateCount, 0);
             std::fill(nearest, nearest + candidateCount, std::numeric_limits<double>::infinity());
             double sum = 0;
-            int backgroundSamples = 0;
+            int backgroundSamples = 0, occluderSamples = 0;
+            double occluderNearest = std::numeric_limits<double>::infinity();
             for (int j = 0; j < n; ++j)
                 for (int i = 0; i < n; ++i) {
                     const Eigen::Vector3d d = camera_.rayDirection(u + (i + 0.5) / n - 0.5, v + (j + 0.5) / n - 0.5);
+                    // The nearest occluder, unless the wall or the floor is nearer still.
+                    double boxBest = std::numeric_limits<double>::infinity();
+                    int boxHit = -1;
+                    Eigen::Vector3d boxNormal, boxLocal, normal, local;
+                    for (int c = 0; c < boxCount; ++c) {
+                        double s;
+                        if (intersectRayBox(cameraCentre_, d, boxes[boxCandidates[c]].box, 0.0, s, &normal, &local) &&
+                            s < boxBest)
+                            boxBest = s, boxHit = boxCandidates[c], boxNormal = normal, boxLocal = local;
+                    }
+                    if (boxHit >= 0 && backgroundDistance(d, wallNormal) < boxBest) {
+                        boxHit = -1;
+                        boxBest = std::numeric_limits<double>::infinity();
+                    }
                     double best = std::numeric_limits<double>::infinity();
                     int bestCandidate = -1;
-                    Eigen::Vector3d bestNormal, normal;
+                    Eigen::Vector3d bestNormal;
                     for (int c = 0; c < candidateCount; ++c) {
                         double s;
                         if (!intersectRayCapsule(cameraCentre_, d, placed[candidates[c]].world, 0.0, s, &normal))
                             continue;
-                        if (coverage) ++(*coverage)[candidates[c]].samples;
+                        if (coverage) {
+                            ++(*coverage)[candidates[c]].samples;
+                            if (boxBest < s) ++(*coverage)[candidates[c]].occludedSamples;
+                        }
                         if (s < best) best = s, bestCandidate = c, bestNormal = normal;
+                    }
+                    if (boxHit >= 0 && boxBest < best) {
+                        const Occluder &occluder = occluders_[boxHit];
+                        const Eigen::Matrix3d &R = boxes[boxHit].box.R;
+                        sum += shadeOccluder(occluder, boxLocal, R.transpose() * boxNormal, boxNormal, light);
+                        ++occluderSamples;
+                        occluderNearest = std::min(occluderNearest, boxBest * d.dot(forward));
+                        continue;
                     }
                     if (bestCandidate < 0) {
                         sum += image[index];
@@ -360,8 +467,13 @@ void Renderer::render(const Pose &pose, int frameIndex, std::vector<std::uint8_t
                     labelSamples = hits[c];
                     labelDepth = nearest[c];
                 }
+            if (occluderSamples > labelSamples || (occluderSamples == labelSamples && occluderSamples > 0 &&
+                                                   occluderNearest < labelDepth)) {
+                label = kOccluderPixel;
+                labelDepth = occluderNearest;
+            }
             if (segmentId) (*segmentId)[index] = static_cast<std::int16_t>(label);
-            if (depth && label >= 0) (*depth)[index] = static_cast<float>(labelDepth);
+            if (depth && label != -1) (*depth)[index] = static_cast<float>(labelDepth);
         }
     finish(image, frameIndex, luma);
 }

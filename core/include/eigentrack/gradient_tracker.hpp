@@ -30,6 +30,7 @@
 #include "eigentrack/camera.hpp"
 #include "eigentrack/joint_limits.hpp"
 #include "eigentrack/kinematics.hpp"
+#include "eigentrack/posture.hpp"
 #include "eigentrack/pyramid.hpp"
 #include "eigentrack/shape.hpp"
 #include "eigentrack/surface_samples.hpp"
@@ -37,6 +38,18 @@
 namespace eigentrack {
 
 enum class RobustLoss : std::uint8_t { None, Huber, Tukey };
+
+// A Gaussian prior on the posture, N(mean, precision⁻¹), that the normal
+// equations include: the eigenspace constraining the update itself. Owned
+// by the caller (PostureTracker), which keeps it alive while tracking.
+struct PosturePrior {
+    PostureLayout layout;
+    PostureVector mean;
+    PostureMatrix precision;
+    // Relative to the image: 1 makes the prior's mean diagonal equal the
+    // image's mean information per rotation parameter.
+    double weight = 0.0;
+};
 
 struct TrackerConfig {
     int levels = 2;                                   // pyramid levels used (1..kMaxPyramidLevels)
@@ -102,6 +115,23 @@ struct TrackerConfig {
     bool recoverOnLoss = false;
     float keyframeOverlap = 0.7f;    // IoU above which a frame may refresh memories
 
+    // Occlusion: a segment (capsule) is not observed when most of it is out
+    // of the image or behind another body part, or when most of its points
+    // are covered by something else: foreground (so not a tracking error
+    // that put them on the background) whose brightness does not match the
+    // texture remembered for them. Points on an occluder move coherently, so
+    // robust weights alone keep them; their appearance does not match. A
+    // segment that is not observed gives no image rows; its joint keeps the
+    // value the completion gives it.
+    bool detectOcclusion = true;
+    int minObservedPoints = 6;      // fewer visible points than this, and...
+    float minVisibleShare = 0.3f;   // ...less than this share of the facing ones: hidden by geometry
+    float consistentSigmas = 3.0f;  // |texture residual| beyond this many robust σ disagrees
+    float hideAbove = 0.6f;         // covered share above which a segment is hidden...
+    float showBelow = 0.3f;         // ...and below which it is observed again
+    int hideFrames = 2;             // consecutive frames that confirm either change
+    int showFrames = 2;
+
     // The founding paper's method as written: frame-to-frame brightness
     // constraint only, least squares, no prior. The reference configuration.
     static TrackerConfig paper();
@@ -117,6 +147,13 @@ struct TrackResult {
     bool lost = false;
     bool recovered = false;
     int featuresPerCapsule[kMaxCapsules] = {};
+    // Per segment: observed after this frame, and the share of its points
+    // that something else covered (−1 with too few points to judge).
+    bool capsuleObserved[kMaxCapsules] = {};
+    float capsuleCovered[kMaxCapsules] = {};
+    // Per joint: its rotation was solved from the image (every capsule that
+    // moves with it observed; joints without capsules follow their children).
+    bool jointObserved[kMaxJoints] = {};
 };
 
 class GradientTracker {
@@ -130,6 +167,12 @@ public:
     Status track(const ImageView<const std::uint8_t> &frame, TrackResult &result);
 
     const Pose &pose() const { return pose_; }
+    // Replaces the rotations of the joints the last frame did not observe
+    // (their completion); observed joints and the root are kept.
+    void setHiddenRotations(const Pose &completed);
+    bool isCapsuleObserved(int capsule) const { return capsuleObserved_[capsule]; }
+    // Includes a posture prior in every solve (nullptr: none).
+    void setPosturePrior(const PosturePrior *prior) { prior_ = prior; }
     const WorldPose &world() const { return world_; }
     const BodyModel &body() const { return body_; }
     const Pyramid &pyramid() const { return pyramid_; }
@@ -168,6 +211,7 @@ private:
     float robustWeight(float residual, float sigma) const;
     float measureOverlap();
     void rememberFrame(bool keyframe);
+    void assessSegments(TrackResult &result);
     void recover();
 
     // Model.
@@ -178,6 +222,7 @@ private:
     TrackerConfig config_;
     JointLimits limits_;
     bool haveLimits_ = false;
+    const PosturePrior *prior_ = nullptr;
     double bodyHeight_ = 0;
     Chain chains_[kMaxJoints];
     SurfaceSample samples_[kMaxSurfaceSamples];
@@ -193,6 +238,11 @@ private:
     ForegroundPyramid foreground_;
     ImageBuffer<std::uint8_t, kMaxImagePixels> mask_;
     int failingFrames_ = 0;
+    bool capsuleObserved_[kMaxCapsules] = {};
+    int facingCount_[kMaxCapsules] = {};   // samples facing the camera, and of those
+    int visibleCount_[kMaxCapsules] = {};  // the ones in the image and not behind the body
+    int capsuleStreak_[kMaxCapsules] = {};
+    bool jointObserved_[kMaxJoints] = {};
     bool visible_[kMaxSurfaceSamples] = {};
     float score_[kMaxSurfaceSamples] = {};
     float previous_[kMaxSurfaceSamples][kMaxPyramidLevels] = {};
@@ -207,6 +257,11 @@ private:
     Eigen::Vector3d coupling_[kMaxFeaturePoints], pointWorld_[kMaxFeaturePoints];
     bool sampled_[kMaxFeaturePoints];
     float gain_[kMaxCapsules], bias_[kMaxCapsules];
+    float sigmaTexture_ = 0, sigmaTemporal_ = 0;  // robust scales of the last image rows
+    // The texture residual scale of confident frames: what "agrees" means.
+    // Not this frame's own, which an occluder covering most of the body
+    // would inflate until it agreed with itself.
+    float typicalSigmaTexture_ = 0;
     float scratch_[kMaxFeaturePoints + kMaxContourPoints];
     int contourCount_ = 0;
     int contourJoint_[kMaxContourPoints];

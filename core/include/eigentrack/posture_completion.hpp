@@ -48,6 +48,13 @@ struct CompletionOptions {
     double shrinkage = 0.0;
     // temporal: variance (rad²) of an observed parameter's measurement.
     double observationVariance = 1e-4;
+    // temporal: share of the learnt pull towards the training mean that is
+    // kept, A' = I − r·(I − A). Learnt on one corpus, the pull drags a
+    // hidden part of someone who moves differently to a posture that is not
+    // theirs within a second; the coupling to the observed parts, which
+    // lives in Q, is kept whatever r is. 1 is the model as learnt; 0.1 was
+    // best on the held-out Bandai styles (docs/completion-benchmark.md).
+    double meanReversion = 0.1;
     bool adaptive = false;
     // adaptive: the training statistics count as this many frames of the
     // person's own; older frames of the person fade with this half-life.
@@ -65,6 +72,8 @@ public:
     Status configure(const EigenBasis &basis, const CompletionOptions &options);
     // Forgets the temporal state and what adaptation learnt.
     void reset();
+    // Forgets the temporal state only (a new clip of the same person).
+    void restartTemporal() { haveState_ = false; }
 
     // Replaces the hidden entries of x (mask.observed false) by their
     // estimate; observed entries are kept. dt is the time since the previous
@@ -92,6 +101,9 @@ private:
     PostureMatrix covariance_;
     int framesSinceRefresh_ = 0;  // adapted frames not yet in the model
     MomentAccumulator personal_;
+
+    // The dynamics in use (the basis' A with options.meanReversion).
+    PostureMatrix dynamics_;
 
     // Temporal state: the filtered posture and its covariance.
     bool haveState_ = false;

@@ -8,12 +8,16 @@
 // anti-alias the silhouettes and the texture. Each capsule carries its own
 // solid texture fixed in its joint's frame, so texture features move
 // rigidly with the body and give the tracker image gradients on every limb.
+// Optional external occluders (occluder.hpp), boxes with their own paths,
+// are ray cast with the body and drawn in depth order against it, the wall
+// and the floor.
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <vector>
 
 #include "eigentrack/camera.hpp"
+#include "eigentrack/host/occluder.hpp"
 #include "eigentrack/kinematics.hpp"
 #include "eigentrack/pose.hpp"
 #include "eigentrack/shape.hpp"
@@ -50,13 +54,18 @@ struct RenderOptions {
     bool floor = true;                 // a floor plane at floorHeight (world Y up)
     double floorHeight = 0;            // world units
     double wallDistanceMm = 6500;      // the wall's distance from the camera, along the horizontal view direction
-    int samplesPerAxis = 3;            // n × n samples per pixel on the body
+    int samplesPerAxis = 3;            // n × n samples per pixel on the body and the occluders
+    double framesPerSecond = 30;       // frame i is at i / framesPerSecond seconds on the occluders' paths
 };
+
+// segmentId of a pixel where an occluder is seen by most samples.
+inline constexpr std::int16_t kOccluderPixel = -2;
 
 // What the camera saw of one capsule in one frame, for occlusion ground truth.
 struct CapsuleCoverage {
     int samples = 0;         // samples whose ray meets the capsule, other capsules ignored
     int visibleSamples = 0;  // samples where it is the nearest surface
+    int occludedSamples = 0; // samples where an occluder is nearer than it (whatever else is)
     double inFrame = 0;      // fraction of its axis that projects inside the image
     double visibleFraction() const { return samples > 0 ? static_cast<double>(visibleSamples) / samples : 0.0; }
 };
@@ -65,19 +74,20 @@ class Renderer {
 public:
     // The background is rendered once here: the camera never moves.
     Renderer(const Skeleton &skeleton, const BodyShape &shape, const Camera &camera,
-             const RenderOptions &options = {});
+             const RenderOptions &options = {}, const std::vector<Occluder> &occluders = {});
 
     // Renders one frame into luma (width·height bytes, row-major). Optional
     // ground truth per pixel: segmentId = index of the capsule seen by most
-    // of the pixel's samples (-1: background); depth = camera z of that
-    // capsule's nearest sample (+infinity on the background); coverage = one
-    // entry per capsule of the shape.
+    // of the pixel's samples (-1: background, kOccluderPixel: an occluder);
+    // depth = camera z of that surface's nearest sample (+infinity on the
+    // background); coverage = one entry per capsule of the shape.
     void render(const Pose &pose, int frameIndex, std::vector<std::uint8_t> &luma,
                 std::vector<std::int16_t> *segmentId = nullptr, std::vector<float> *depth = nullptr,
                 std::vector<CapsuleCoverage> *coverage = nullptr) const;
 
     const Camera &camera() const { return camera_; }
     const RenderOptions &options() const { return options_; }
+    const std::vector<Occluder> &occluders() const { return occluders_; }
     // The noiseless, unblurred background in grey levels (before contrast).
     const std::vector<float> &background() const { return background_; }
     // Albedo (mean grey) of capsule i's texture.
@@ -88,6 +98,9 @@ private:
 
     void renderBackground();
     double backgroundShade(const Eigen::Vector3d &direction, const Eigen::Vector3d &wallNormal) const;
+    double shadeOccluder(const Occluder &occluder, const Eigen::Vector3d &local, const Eigen::Vector3d &localNormal,
+                         const Eigen::Vector3d &normal, const Eigen::Vector3d &lightDirection) const;
+    double backgroundDistance(const Eigen::Vector3d &direction, const Eigen::Vector3d &wallNormal) const;
     double shadeBody(const PlacedCapsule &capsule, int capsuleIndex, const Eigen::Vector3d &direction,
                      double distance, const Eigen::Vector3d &normal, const Eigen::Vector3d &lightDirection) const;
     Eigen::Vector3d lightDirection(int frameIndex) const;
@@ -102,6 +115,7 @@ private:
     std::vector<double> albedo_;
     std::vector<Eigen::Vector3d> textureOffset_;
     std::vector<float> background_;
+    std::vector<Occluder> occluders_;
 };
 
 }  // namespace eigentrack::host

@@ -1,0 +1,176 @@
+// The full loop: segments judged hidden are not solved but completed from
+// the eigenbasis, and a frame that hides everything still gives a finite,
+// flagged pose.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "eigentrack/host/posture_data.hpp"
+#include "eigentrack/kinematics.hpp"
+#include "eigentrack/posture_tracker.hpp"
+#include "rendered_clip.hpp"
+#include "test_data.hpp"
+
+namespace {
+
+using namespace eigentrack;
+
+struct Loop {
+    GradientTracker tracker;
+    EigenBasis basis;
+    PostureTracker posture;
+};
+
+class PostureTrackerTest : public ::testing::Test {
+protected:
+    static void SetUpTestSuite()
+    {
+        clip_ = new test::RenderedClip(test::renderClip(test::dataPath("cmu/131_01.bvh"), 30, 40, 320, 240));
+    }
+    static void TearDownTestSuite()
+    {
+        delete clip_;
+        clip_ = nullptr;
+    }
+
+    std::unique_ptr<Loop> makeLoop(bool withBasis, CompletionMethod method = CompletionMethod::Temporal)
+    {
+        auto loop = std::make_unique<Loop>();
+        const Skeleton &skeleton = clip_->motion.skeleton;
+        bool fixed[kMaxJoints];
+        defaultFixedJoints(skeleton, fixed);
+        EXPECT_TRUE(markFixedJoints(skeleton, "LHipJoint,RHipJoint", fixed));
+        Expected<ParameterLayout> layout = ParameterLayout::create(skeleton, fixed);
+        EXPECT_TRUE(layout);
+        EXPECT_TRUE(loop->tracker.configure(skeleton, clip_->shape, *layout, clip_->camera, TrackerConfig(), nullptr));
+        if (withBasis) {
+            host::TrainingOptions options;
+            options.rate = 30;
+            options.fixedJoints = "LHipJoint,RHipJoint";
+            auto shard = host::accumulatePostureData(
+                {test::dataPath("cmu/131_02.bvh"), test::dataPath("cmu/131_03.bvh")}, options);
+            host::buildBasis(*shard, BasisOptions(), "test", loop->basis);
+        }
+        CompletionOptions completion;
+        completion.method = method;
+        const Status status =
+            loop->posture.configure(loop->tracker, skeleton, withBasis ? &loop->basis : nullptr, completion, 1.0 / 30);
+        EXPECT_TRUE(status) << status.message();
+        return loop;
+    }
+
+    static test::RenderedClip *clip_;
+};
+
+test::RenderedClip *PostureTrackerTest::clip_ = nullptr;
+
+// A checkerboard panel in front of the whole person in frame i (their
+// joints' image box, padded): every point of the body is covered by
+// something that is not the body, and the rest of the image is unchanged.
+std::vector<std::uint8_t> covered(const test::RenderedClip &clip, int i)
+{
+    WorldPose world;
+    forwardKinematics(clip.motion.skeleton, clip.truth(i), world);
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (int j = 0; j < clip.motion.skeleton.jointCount(); ++j) {
+        Eigen::Vector2d uv;
+        if (!clip.camera.project(clip.camera.toCamera(world.joint[j].t), uv)) continue;
+        x0 = std::min(x0, uv.x()), y0 = std::min(y0, uv.y()), x1 = std::max(x1, uv.x()), y1 = std::max(y1, uv.y());
+    }
+    std::vector<std::uint8_t> frame = clip.frames[i];
+    const int pad = 12;
+    for (int y = std::max(0, int(y0) - pad); y < std::min(clip.camera.height, int(y1) + pad); ++y)
+        for (int x = std::max(0, int(x0) - pad); x < std::min(clip.camera.width, int(x1) + pad); ++x)
+            frame[y * clip.camera.width + x] = ((x / 6 + y / 6) % 2) ? 230 : 20;
+    return frame;
+}
+
+TEST_F(PostureTrackerTest, EverySegmentCoveredGivesAFiniteCompletedPose)
+{
+    auto loop = makeLoop(true);
+    ASSERT_TRUE(loop->posture.initialize(clip_->frame(0), clip_->truth(0)));
+    PostureFrame out;
+    for (int i = 1; i < 10; ++i) ASSERT_TRUE(loop->posture.track(clip_->frame(i), out));
+    int maxCompleted = 0;
+    for (int i = 10; i < 20; ++i) {
+        const std::vector<std::uint8_t> frame = covered(*clip_, i);
+        ASSERT_TRUE(loop->posture.track(ImageView<const std::uint8_t>(frame.data(), clip_->camera.width,
+                                                                      clip_->camera.height),
+                                        out));
+        maxCompleted = std::max(maxCompleted, out.completedJoints);
+
+        for (int j = 0; j < clip_->motion.skeleton.jointCount(); ++j) {
+            ASSERT_TRUE(loop->posture.pose().rotation[j].coeffs().allFinite()) << "frame " << i << " joint " << j;
+        }
+    }
+    // Covered segments are judged hidden and their joints completed, with
+    // a posterior variance. Measured: 5 of the 22 posture joints at most
+    // (the limbs; the torso is dragged onto the panel and keeps agreeing
+    // with its texture there: docs/tracker.md, "Known problems").
+    EXPECT_GE(maxCompleted, 4);
+    EXPECT_GT(out.completion.hidden, 0);
+    EXPECT_GT(out.completion.variance, 0.0);
+}
+
+TEST_F(PostureTrackerTest, WithoutABasisHiddenJointsKeepTheirLastValue)
+{
+    auto loop = makeLoop(false);
+    ASSERT_TRUE(loop->posture.initialize(clip_->frame(0), clip_->truth(0)));
+    PostureFrame out;
+    for (int i = 1; i < 10; ++i) ASSERT_TRUE(loop->posture.track(clip_->frame(i), out));
+    Pose before;
+    int hiddenFrames = 0;
+    const int knee = clip_->motion.skeleton.find("LeftKnee");
+    for (int i = 10; i < 20; ++i) {
+        const std::vector<std::uint8_t> frame = covered(*clip_, i);
+        before = loop->posture.pose();
+        ASSERT_TRUE(loop->posture.track(ImageView<const std::uint8_t>(frame.data(), clip_->camera.width,
+                                                                      clip_->camera.height),
+                                        out));
+        if (out.completed[knee] && hiddenFrames++ > 0) {
+            // Hidden on the previous frame as well: not solved, not moved.
+            EXPECT_LT(before.rotation[knee].angularDistance(loop->posture.pose().rotation[knee]), 1e-4) << i;
+        }
+    }
+    EXPECT_GE(hiddenFrames, 5);
+}
+
+TEST_F(PostureTrackerTest, UncoveredWalkingKeepsTheLegsObserved)
+{
+    auto loop = makeLoop(true);
+    ASSERT_TRUE(loop->posture.initialize(clip_->frame(0), clip_->truth(0)));
+    PostureFrame out;
+    const Skeleton &s = clip_->motion.skeleton;
+    int legsHidden = 0;
+    for (int i = 1; i < clip_->frameCount(); ++i) {
+        ASSERT_TRUE(loop->posture.track(clip_->frame(i), out));
+        for (const char *name : {"LeftHip", "LeftKnee", "RightHip", "RightKnee"}) legsHidden += out.completed[s.find(name)];
+    }
+    // Nothing covers this person: the large segments stay observed.
+    EXPECT_LE(legsHidden, 4);
+}
+
+TEST_F(PostureTrackerTest, RejectsABasisOfAnotherSkeleton)
+{
+    auto loop = std::make_unique<Loop>();
+    host::TrainingOptions options;
+    options.rate = 30;
+    auto shard = host::accumulatePostureData({test::dataPath("bandai/dataset-1_bye_normal_001.bvh")}, options);
+    host::buildBasis(*shard, BasisOptions(), "test", loop->basis);
+    Expected<ParameterLayout> layout = ParameterLayout::create(clip_->motion.skeleton);
+    ASSERT_TRUE(layout);
+    ASSERT_TRUE(loop->tracker.configure(clip_->motion.skeleton, clip_->shape, *layout, clip_->camera, TrackerConfig(),
+                                        nullptr));
+    const Status status =
+        loop->posture.configure(loop->tracker, clip_->motion.skeleton, &loop->basis, CompletionOptions(), 1.0 / 30);
+    EXPECT_STREQ(status.message(), "basis does not fit this skeleton: skeleton has no joint 'Spine'");
+    // A temporal basis at 30 frames/s cannot step 25 frames/s video.
+    auto cmu = makeLoop(true);
+    EXPECT_EQ(std::string(cmu->posture.configure(cmu->tracker, clip_->motion.skeleton, &cmu->basis,
+                                                 CompletionOptions(), 1.0 / 25)
+                              .message())
+                  .rfind("the basis models motion at 30 frames/s", 0),
+              0u);
+}
+
+}  // namespace
