@@ -1,5 +1,15 @@
 # One GoogleTest executable per *_test.cpp file; each registered with ctest.
-find_package(GTest REQUIRED)
+if(CMAKE_CROSSCOMPILING)
+  # Cross builds (toolchains/, docs/cross.md): GoogleTest is built for the
+  # target from Debian's sources (package googletest), so no target copy
+  # needs to be installed. It defines GTest::gtest and GTest::gtest_main too.
+  set(EIGENTRACK_GTEST_SOURCE_DIR /usr/src/googletest CACHE PATH "GoogleTest sources built for the target")
+  set(INSTALL_GTEST OFF CACHE BOOL "" FORCE)
+  set(BUILD_GMOCK OFF CACHE BOOL "" FORCE)
+  add_subdirectory(${EIGENTRACK_GTEST_SOURCE_DIR} ${CMAKE_BINARY_DIR}/googletest EXCLUDE_FROM_ALL)
+else()
+  find_package(GTest REQUIRED)
+endif()
 include(GoogleTest)
 
 set(EIGENTRACK_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH

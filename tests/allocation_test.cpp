@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "eigentrack/gradient_tracker.hpp"
+#include "eigentrack/basis_file.hpp"
 #include "eigentrack/posture_completion.hpp"
 #include "eigentrack/host/joint_limits_io.hpp"
 #include "posture_fixtures.hpp"
@@ -426,6 +427,20 @@ TEST(CompletionAllocation, ThousandCompletionsOfEveryMethodAllocateNothing)
                                          << firstAllocation();
         }
     }
+}
+
+// The device loads its basis into fixed storage: reading and validating a
+// basis file reaches the heap zero times (no stdio buffer either).
+TEST(BasisFileAllocation, LoadingTheShippedBasisAllocatesNothing)
+{
+    auto basis = std::make_unique<EigenBasis>();
+    const std::string path = test::dataPath("basis/cmu.etb");
+    CountingWindow window;
+    const Status status = readBasisFile(path.c_str(), *basis);
+    const AllocationCounts counts = window.stop();
+    ASSERT_TRUE(status) << status.message();
+    EXPECT_EQ(counts.total(), 0) << firstAllocation();
+    EXPECT_EQ(basis->size(), 54);
 }
 
 }  // namespace

@@ -6,6 +6,10 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
 
 namespace eigentrack {
 
@@ -29,17 +33,25 @@ struct CrcTable {
     }
 };
 
-// Bytes from a file or from memory, with the running checksum and the
-// offset every error names.
+// Bytes from a file descriptor (through a fixed buffer: stdio would
+// allocate one) or from memory, with the running checksum and the offset
+// every error names.
 class ByteSource {
 public:
-    ByteSource(std::FILE *file, const char *name) : file_(file), name_(name) {}
+    ByteSource(int fd, const char *name) : fd_(fd), name_(name) {}
     ByteSource(const std::uint8_t *data, std::size_t size, const char *name) : data_(data), size_(size), name_(name) {}
 
     Status read(void *out, std::size_t n, const char *what)
     {
-        if (file_) {
-            if (std::fread(out, 1, n, file_) != n) return truncated(what);
+        if (fd_ >= 0) {
+            auto *dst = static_cast<std::uint8_t *>(out);
+            for (std::size_t done = 0; done < n;) {
+                if (bufferPos_ == bufferLength_ && !refill()) return truncated(what);
+                const std::size_t take = std::min(n - done, bufferLength_ - bufferPos_);
+                std::memcpy(dst + done, buffer_ + bufferPos_, take);
+                bufferPos_ += take;
+                done += take;
+            }
         } else {
             if (size_ - offset_ < n) return truncated(what);
             std::memcpy(out, data_ + offset_, n);
@@ -83,10 +95,7 @@ public:
     }
     bool atEnd()
     {
-        if (file_) {
-            const int c = std::fgetc(file_);
-            return c == EOF;
-        }
+        if (fd_ >= 0) return bufferPos_ == bufferLength_ && !refill();
         return offset_ == size_;
     }
 
@@ -103,13 +112,34 @@ public:
         return Status::error(EINVAL, "%s: byte %zu: %s", name_, at, detail);
     }
 
+    bool readFailed() const { return readErrno_ != 0; }
+    int readErrno() const { return readErrno_; }
+
 private:
+    bool refill()
+    {
+        for (;;) {
+            const ssize_t got = ::read(fd_, buffer_, sizeof buffer_);
+            if (got < 0 && errno == EINTR) continue;
+            if (got < 0) readErrno_ = errno;
+            bufferPos_ = 0;
+            bufferLength_ = got > 0 ? static_cast<std::size_t>(got) : 0;
+            return got > 0;
+        }
+    }
     Status truncated(const char *what)
     {
+        if (readErrno_)
+            return Status::error(readErrno_, "%s: byte %zu: read failed inside %s: %s", name_, offset_, what,
+                                 std::strerror(readErrno_));
         return Status::error(EINVAL, "%s: byte %zu: file ends inside %s", name_, offset_, what);
     }
 
-    std::FILE *file_ = nullptr;
+    int fd_ = -1;
+    std::uint8_t buffer_[4096];
+    std::size_t bufferPos_ = 0;
+    std::size_t bufferLength_ = 0;
+    int readErrno_ = 0;
     const std::uint8_t *data_ = nullptr;
     std::size_t size_ = 0;
     std::size_t offset_ = 0;
@@ -282,11 +312,11 @@ private:
 
 Status readBasisFile(const char *path, EigenBasis &out)
 {
-    std::FILE *file = std::fopen(path, "rb");
-    if (!file) return Status::error(errno, "%s: cannot open: %s", path, std::strerror(errno));
-    ByteSource in(file, path);
+    const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) return Status::error(errno, "%s: cannot open: %s", path, std::strerror(errno));
+    ByteSource in(fd, path);
     Status status = BasisFileReader::read(in, path, out);
-    std::fclose(file);
+    ::close(fd);
     return status;
 }
 

@@ -76,6 +76,8 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     ET_TRY(generateSurfaceSamples(shape_, config_.sampleSpacing * bodyHeight_, samples_, kMaxSurfaceSamples,
                                   sampleCount_));
     ET_TRY(mask_.resize(camera_.width, camera_.height));
+    occluderColumns_ = (camera_.width + kOccluderCellPx - 1) / kOccluderCellPx;
+    occluderRows_ = (camera_.height + kOccluderCellPx - 1) / kOccluderCellPx;
     return background_.reset(camera_.width, camera_.height);
 }
 
@@ -112,6 +114,7 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     }
     for (int j = 0; j < kMaxJoints; ++j) jointObserved_[j] = true;
     typicalSigmaTexture_ = 0;
+    std::memset(occluderCells_, 0, sizeof occluderCells_);
     forwardKinematics(skeleton_, pose_, world_);
     body_.update(shape_, world_, camera_);
     ET_TRY(background_.reset(camera_.width, camera_.height));
@@ -282,7 +285,7 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
     }
     for (int i = 0; i < featureCount_; ++i) {
         const Feature &f = features_[i];
-        sampled_[i] = false;
+        sampled_[i] = occluded_[i] = false;
         if (!thick[f.capsule]) continue;
         const Eigen::Vector3d p = world_.joint[f.joint].apply(samples_[f.sample].local.cast<double>());
         const Eigen::Vector3d pc = camera_.toCamera(p);
@@ -293,6 +296,7 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
                                 Pyramid::toLevel(static_cast<float>(uv.y()), level), value, gx, gy))
             continue;
         const Eigen::Matrix<double, 2, 3> Jp = s * camera_.projectionJacobian(pc);
+        occluded_[i] = inOccluder(uv.x(), uv.y());
         coupling_[i] = RcT * (Jp.transpose() * Eigen::Vector2d(gx, gy));
         pointWorld_[i] = p;
         value_[i] = value;
@@ -354,7 +358,7 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
             w += wx;
             wr += wx * residualX_[i];
         }
-        if (w > 0 && capsuleObserved_[features_[i].capsule])
+        if (w > 0 && capsuleObserved_[features_[i].capsule] && !occluded_[i])
             accumulate(features_[i].joint, pointWorld_[i], coupling_[i], wr / w, w);
     }
     sigmaTexture_ = sigmaX;
@@ -370,7 +374,7 @@ bool GradientTracker::addContourPoint(int level, int capsule, const Eigen::Vecto
     Eigen::Vector2d n = u0 - uc;  // outward image normal of the silhouette there
     if (n.norm() < 1e-6) return false;
     n.normalize();
-    if (body_.isOccluded(pc, capsule)) return false;
+    if (body_.isOccluded(pc, capsule) || inOccluder(u0.x(), u0.y())) return false;
     // The edge is a body/background edge only if no capsule lies just outside.
     const Eigen::Vector2d outside = u0 + (2.0 * (1 << level)) * n;
     if (body_.coversPixel(outside.x(), outside.y(), -1)) return false;
@@ -502,7 +506,7 @@ int GradientTracker::buildAttractionRows(int level)
                                       camera_.width - 1);
             const int y0 = std::clamp(static_cast<int>(Pyramid::fromLevel(static_cast<float>(y), level) + 0.5f), 0,
                                       camera_.height - 1);
-            if (mask_.at(x0, y0)) continue;
+            if (mask_.at(x0, y0) || inOccluder(x0, y0)) continue;
             int best = -1;
             float bestDistance = range;
             for (int c = 0; c < count; ++c) {
@@ -746,8 +750,16 @@ void GradientTracker::assessSegments(TrackResult &result)
         const int x = static_cast<int>(uv.x() + 0.5), y = static_cast<int>(uv.y() + 0.5);
         if (x < 0 || y < 0 || x >= fg.width || y >= fg.height) continue;
         const std::uint8_t f = fg.at(x, y);
-        covered[c] += f != kForegroundUnknown && f >= kForegroundOne / 2;
+        if (f == kForegroundUnknown || f < kForegroundOne / 2) continue;
+        ++covered[c];
+        if (config_.detectOcclusion && config_.occluderMemoryFrames > 0) markOccluder(uv.x(), uv.y());
     }
+    // Points the occluder memory excluded count as covered: that is what
+    // the memory says they are.
+    for (int i = 0; i < featureCount_; ++i)
+        if (sampled_[i] && occluded_[i] && !std::isnan(residualX_[i]) &&
+            std::fabs(residualX_[i]) <= limit)
+            ++covered[features_[i].capsule];
     for (int c = 0; c < shape_.count; ++c) {
         float share = -1.0f;
         const bool outOfSight = visibleCount_[c] < config_.minObservedPoints &&
@@ -798,6 +810,23 @@ void GradientTracker::assessSegments(TrackResult &result)
     for (int j = 0; j < skeleton_.jointCount(); ++j) result.jointObserved[j] = jointObserved_[j];
 }
 
+bool GradientTracker::inOccluder(double u, double v) const
+{
+    const int cx = static_cast<int>(u) / kOccluderCellPx, cy = static_cast<int>(v) / kOccluderCellPx;
+    if (u < 0 || v < 0 || cx >= occluderColumns_ || cy >= occluderRows_) return false;
+    return occluderCells_[cy * occluderColumns_ + cx] > 0;
+}
+
+void GradientTracker::markOccluder(double u, double v)
+{
+    const int cx = static_cast<int>(u) / kOccluderCellPx, cy = static_cast<int>(v) / kOccluderCellPx;
+    // The cell and its neighbours: an occluder is larger than one point.
+    for (int y = std::max(0, cy - 1); y <= std::min(occluderRows_ - 1, cy + 1); ++y)
+        for (int x = std::max(0, cx - 1); x <= std::min(occluderColumns_ - 1, cx + 1); ++x)
+            occluderCells_[y * occluderColumns_ + x] =
+                static_cast<std::uint8_t>(std::min(255, config_.occluderMemoryFrames + 1));
+}
+
 void GradientTracker::setHiddenRotations(const Pose &completed)
 {
     for (int j = 0; j < skeleton_.jointCount(); ++j)
@@ -842,6 +871,8 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
     result.frame = frame_;
     ET_TRY(pyramid_.build(frame, config_.levels, config_.presmoothSigma));
     ET_TRY(buildForeground());
+    for (int c = 0; c < occluderColumns_ * occluderRows_; ++c)
+        if (occluderCells_[c]) --occluderCells_[c];
     selectFeatures();
     result.features = featureCount_;
     for (int i = 0; i < featureCount_; ++i) ++result.featuresPerCapsule[features_[i].capsule];

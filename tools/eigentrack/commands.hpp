@@ -6,6 +6,7 @@ namespace eigentrack::cli {
 int render(int argc, char **argv);
 int track(int argc, char **argv);
 int eval(int argc, char **argv);
+int record(int argc, char **argv);  // record.cpp (hal/)
 int train(int argc, char **argv);
 int inspect(int argc, char **argv);
 int complete(int argc, char **argv);

@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "eigentrack/basis_file.hpp"
+#include "eigentrack/builtin_basis.hpp"
 #include "eigentrack/host/cli.hpp"
 #include "eigentrack/host/motion.hpp"
 #include "eigentrack/host/posture_data.hpp"
@@ -38,14 +39,13 @@ int run(const host::CommandLine &cl)
     const std::string in = cl.get("in"), out = cl.get("out"), basisPath = cl.get("basis");
     if (in.empty()) return host::fail("complete", "--in is required (see --help)");
     if (out.empty()) return host::fail("complete", "--out is required (see --help)");
-    if (basisPath.empty())
-        return host::fail("complete", "--basis is required: there is no built-in basis yet (data/basis/cmu.etb and "
-                                      "data/basis/bandai.etb are the shipped ones)");
     const std::vector<std::string> hides = cl.getAll("hide");
     if (hides.empty()) return host::fail("complete", "--hide J1,J2@A-B is required (see --help)");
 
     auto basis = std::make_unique<EigenBasis>();
-    const Status loaded = readBasisFile(basisPath.c_str(), *basis);
+    // Without --basis: the built-in one (CMU 131's skeleton).
+    const Status loaded = basisPath.empty() ? EigenBasis::fromTables(builtinBasisTables(), *basis)
+                                            : readBasisFile(basisPath.c_str(), *basis);
     if (!loaded) throw std::runtime_error(loaded.message());
     const CompletionOptions options = completionOptions(cl);
 
@@ -81,7 +81,7 @@ int complete(int argc, char **argv)
     cl.option("in", "motion whose --hide joints are to be treated as hidden (BVH)")
         .option("hide", "J1,J2,...@A-B: joints hidden over frames A..B inclusive, from 0; repeatable")
         .option("method", "mean | paper | least-squares | regularised | temporal", "temporal")
-        .option("basis", "trained eigenbasis (.etb)")
+        .option("basis", "trained eigenbasis (.etb; default: the built-in CMU 131 basis)")
         .option("out", "the completed motion (BVH, the skeleton of --in)")
         .flag("adaptive", "also learn the person's own statistics from the fully observed frames")
         .option("components", "l for paper and least-squares (default: the basis' own)")

@@ -16,6 +16,7 @@ constexpr Subcommand kSubcommands[] = {
     {"render", eigentrack::cli::render, "render a ground-truth sequence from BVH motion"},
     {"track", eigentrack::cli::track, "track a person in recorded frames"},
     {"eval", eigentrack::cli::eval, "score tracked motion against the truth"},
+    {"record", eigentrack::cli::record, "record camera frames to Y4M with their timestamps"},
     {"train", eigentrack::cli::train, "learn the posture eigenbasis from motion capture"},
     {"inspect", eigentrack::cli::inspect, "print a posture basis file"},
     {"complete", eigentrack::cli::complete, "fill in hidden joints of a motion from the eigenbasis"},

@@ -1,6 +1,7 @@
 // eigentrack track: runs the gradient tracker on recorded frames.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -12,6 +13,7 @@
 #include "eigentrack/bvh.hpp"
 #include "eigentrack/camera.hpp"
 #include "eigentrack/basis_file.hpp"
+#include "eigentrack/builtin_basis.hpp"
 #include "eigentrack/gradient_tracker.hpp"
 #include "eigentrack/posture_tracker.hpp"
 #include "eigentrack/host/cli.hpp"
@@ -93,6 +95,7 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
         {"min_visible_share", &config.minVisibleShare, nullptr},
         {"hide_frames", nullptr, &config.hideFrames},
         {"show_frames", nullptr, &config.showFrames},
+        {"occluder_memory_frames", nullptr, &config.occluderMemoryFrames},
         {"min_features_per_capsule", nullptr, &config.minFeaturesPerCapsule},
     };
     for (const std::string &assignment : cl.getAll("set")) {
@@ -200,14 +203,33 @@ int run(const host::CommandLine &cl)
     const TrackerConfig config = configFromCommandLine(cl);
     check(session->tracker.configure(skeleton, shape, *layout, *camera, config, haveLimits ? &limits : nullptr));
     const double fps = session->video.frameRate();
-    const bool completing = cl.has("basis") && !cl.flagSet("no-completion");
-    if (completing) check(readBasisFile(cl.get("basis").c_str(), session->basis));
+    // Without --basis, the built-in one when it fits the skeleton.
+    bool completing = !cl.flagSet("no-completion");
+    if (completing && cl.has("basis")) {
+        check(readBasisFile(cl.get("basis").c_str(), session->basis));
+    } else if (completing) {
+        check(EigenBasis::fromTables(builtinBasisTables(), session->basis), "built-in basis");
+        if (!session->basis.layoutFor(skeleton)) {
+            std::fprintf(stderr, "track: the built-in basis (CMU 131) does not fit %s: hidden joints keep their last "
+                                 "value (give --basis)\n",
+                         skeletonPath.c_str());
+            completing = false;
+        }
+    }
     CompletionOptions completion;
     if (cl.get("config") == "paper") completion.method = CompletionMethod::Paper;
     if (cl.has("completion")) {
         Expected<CompletionMethod> method = parseCompletionMethod(cl.get("completion").c_str());
         check(method.status(), "--completion");
         completion.method = *method;
+    }
+    if (completing && !cl.has("completion") && completion.method == CompletionMethod::Temporal) {
+        const double steps = session->basis.frameRate() / fps;
+        if (std::fabs(steps - std::round(steps)) > 0.1 || std::round(steps) < 1) {
+            std::fprintf(stderr, "track: the basis models %g frames/s and the video is %g: completing per frame "
+                                 "(regularised) instead of temporal\n", session->basis.frameRate(), fps);
+            completion.method = CompletionMethod::Regularised;
+        }
     }
     completion.adaptive = cl.flagSet("adaptive");
     if (cl.has("shrinkage")) completion.shrinkage = cl.getDouble("shrinkage");
@@ -279,7 +301,8 @@ int track(int argc, char **argv)
         .option("skeleton", "BVH whose hierarchy is tracked; its MOTION gives the initial pose")
         .option("shape", "shape.json (default: capsules from the bone lengths)")
         .option("init-frame", "initial pose = this frame of the skeleton's MOTION", "0")
-        .option("basis", "posture eigenbasis (.etb) that completes the joints the image does not show")
+        .option("basis", "posture eigenbasis (.etb) that completes the joints the image does not show "
+                         "(default: the built-in CMU 131 basis, when it fits the skeleton)")
         .option("completion", "mean | paper | least-squares | regularised | temporal (default: temporal; paper with --config paper)")
         .flag("adaptive", "adapt the completion's statistics to the tracked person")
         .option("prior-weight", "weight of the eigenbasis prior in the tracker's normal equations (0: none)")

@@ -41,6 +41,10 @@ inline constexpr int kMaxImageWidth = 640;
 inline constexpr int kMaxImageHeight = 480;
 inline constexpr std::size_t kMaxImagePixels =
     static_cast<std::size_t>(kMaxImageWidth) * kMaxImageHeight;
+// Where occluders were seen, in cells of this many pixels square.
+inline constexpr int kOccluderCellPx = 4;
+inline constexpr std::size_t kMaxOccluderCells =
+    static_cast<std::size_t>(kMaxImageWidth / kOccluderCellPx) * (kMaxImageHeight / kOccluderCellPx);
 
 // Text input: longest line accepted by the BVH and JSON readers, and the
 // largest JSON document (camera.json, shape.json, configuration files).

@@ -131,6 +131,14 @@ struct TrackerConfig {
     float showBelow = 0.3f;         // ...and below which it is observed again
     int hideFrames = 2;             // consecutive frames that confirm either change
     int showFrames = 2;
+    // Where a body point was covered, an occluder stands in front for a
+    // while: image cells (kOccluderCellPx) around such points give no
+    // brightness, edge or attraction rows for this many frames, so that the
+    // body is not dragged along the occluder's texture and edges. Off (0) by
+    // default: measured on CMU 131_01 it cut the error with a panel over the
+    // legs (857 → 488 mm, frozen) but raised it without one (484 → 686 mm),
+    // where a misplaced body marks false occluders (docs/tracker.md).
+    int occluderMemoryFrames = 0;
 
     // The founding paper's method as written: frame-to-frame brightness
     // constraint only, least squares, no prior. The reference configuration.
@@ -212,6 +220,8 @@ private:
     float measureOverlap();
     void rememberFrame(bool keyframe);
     void assessSegments(TrackResult &result);
+    bool inOccluder(double u, double v) const;
+    void markOccluder(double u, double v);
     void recover();
 
     // Model.
@@ -239,6 +249,9 @@ private:
     ImageBuffer<std::uint8_t, kMaxImagePixels> mask_;
     int failingFrames_ = 0;
     bool capsuleObserved_[kMaxCapsules] = {};
+    // Frames left during which each cell is known to show an occluder.
+    std::uint8_t occluderCells_[kMaxOccluderCells] = {};
+    int occluderColumns_ = 0, occluderRows_ = 0;
     int facingCount_[kMaxCapsules] = {};   // samples facing the camera, and of those
     int visibleCount_[kMaxCapsules] = {};  // the ones in the image and not behind the body
     int capsuleStreak_[kMaxCapsules] = {};
@@ -256,6 +269,7 @@ private:
     float residualT_[kMaxFeaturePoints], residualX_[kMaxFeaturePoints], value_[kMaxFeaturePoints];
     Eigen::Vector3d coupling_[kMaxFeaturePoints], pointWorld_[kMaxFeaturePoints];
     bool sampled_[kMaxFeaturePoints];
+    bool occluded_[kMaxFeaturePoints];  // inside a remembered occluder
     float gain_[kMaxCapsules], bias_[kMaxCapsules];
     float sigmaTexture_ = 0, sigmaTemporal_ = 0;  // robust scales of the last image rows
     // The texture residual scale of confident frames: what "agrees" means.
