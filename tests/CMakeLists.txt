@@ -19,6 +19,11 @@ add_library(eigentrack_testsupport STATIC support/test_data.cpp)
 target_include_directories(eigentrack_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(eigentrack_testsupport PRIVATE EIGENTRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# Replaces the allocation functions of the executable it is linked into:
+# only the *allocation* tests get it.
+add_library(eigentrack_allocation_counter OBJECT support/allocation_counter.cpp)
+target_include_directories(eigentrack_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
 file(GLOB EIGENTRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${EIGENTRACK_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
@@ -26,6 +31,9 @@ foreach(src ${EIGENTRACK_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE eigentrack_core eigentrack_testsupport GTest::gtest GTest::gtest_main)
   if(TARGET eigentrack_host)
     target_link_libraries(${name} PRIVATE eigentrack_host)
+  endif()
+  if(name MATCHES "allocation")
+    target_link_libraries(${name} PRIVATE eigentrack_allocation_counter)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "EIGENTRACK_DATA=${PROJECT_SOURCE_DIR}/data;EIGENTRACK_SHARED_DATA=${EIGENTRACK_SHARED_DATA}")

@@ -1,5 +1,7 @@
 #include "eigentrack/firmware/daemon.hpp"
 
+#include "eigentrack/tracking_setup.hpp"
+
 #include <time.h>
 
 #include <cmath>
@@ -10,6 +12,7 @@
 #include "eigentrack/json.hpp"
 #include "eigentrack/kinematics.hpp"
 #include "eigentrack/shape.hpp"
+#include "eigentrack/tracking_setup.hpp"
 
 namespace eigentrack::firmware {
 
@@ -119,16 +122,8 @@ Status Daemon::loadModel()
 
     // The basis: a file, or the built-in one when it fits the skeleton.
     haveBasis_ = false;
-    if (std::strcmp(config_.model.basis, "builtin") == 0) {
-        ET_TRY(EigenBasis::fromTables(builtinBasisTables(), basis_));
-        haveBasis_ = basis_.layoutFor(skeleton_).isOk();
-        if (!haveBasis_) basisNote_ = "the built-in basis (CMU 131) does not fit the skeleton";
-    } else if (config_.model.basis[0]) {
-        ET_TRY(readBasisFile(config_.model.basis, basis_));
-        haveBasis_ = true;
-    } else {
-        basisNote_ = "no basis configured";
-    }
+    if (config_.model.basis[0]) ET_TRY(chooseBasis(config_.model.basis, skeleton_, basis_, haveBasis_, &basisNote_));
+    else basisNote_ = "no basis configured";
     if (config_.model.completion[0]) {
         Expected<CompletionMethod> method = parseCompletionMethod(config_.model.completion);
         ET_TRY(method.status());
@@ -145,13 +140,8 @@ Status Daemon::loadModel()
 void Daemon::chooseCompletion(double fps)
 {
     if (config_.model.completion[0]) return;
-    completion_.method =
-        std::strcmp(config_.tracker.preset, "paper") == 0 ? CompletionMethod::Paper : CompletionMethod::Temporal;
-    if (haveBasis_ && completion_.method == CompletionMethod::Temporal) {
-        const double steps = basis_.frameRate() / fps;
-        if (std::fabs(steps - std::round(steps)) > 0.1 || std::round(steps) < 1)
-            completion_.method = CompletionMethod::Regularised;
-    }
+    completion_.method = defaultCompletionMethod(std::strcmp(config_.tracker.preset, "paper") == 0,
+                                                 haveBasis_ ? &basis_ : nullptr, fps);
 }
 
 Status Daemon::openOutputs(double fps)

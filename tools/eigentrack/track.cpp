@@ -13,7 +13,7 @@
 #include "eigentrack/bvh.hpp"
 #include "eigentrack/camera.hpp"
 #include "eigentrack/basis_file.hpp"
-#include "eigentrack/builtin_basis.hpp"
+#include "eigentrack/tracking_setup.hpp"
 #include "eigentrack/gradient_tracker.hpp"
 #include "eigentrack/posture_tracker.hpp"
 #include "eigentrack/host/cli.hpp"
@@ -55,62 +55,14 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
     if (cl.flagSet("recover-on-loss")) config.recoverOnLoss = true;
     if (cl.flagSet("no-occlusion")) config.detectOcclusion = false;
     // --set name=value for the numeric fields of TrackerConfig.
-    struct Field {
-        const char *name;
-        float *f;
-        int *i;
-    };
-    const Field fields[] = {
-        {"temporal_weight", &config.temporalWeight, nullptr},
-        {"texture_weight", &config.textureWeight, nullptr},
-        {"texture_refresh_rate", &config.textureRefreshRate, nullptr},
-        {"silhouette_weight", &config.silhouetteWeight, nullptr},
-        {"silhouette_equivalent_gradient", &config.silhouetteEquivalentGradient, nullptr},
-        {"edge_search_px", &config.edgeSearchPx, nullptr},
-        {"attraction_weight", &config.attractionWeight, nullptr},
-        {"attraction_range_px", &config.attractionRangePx, nullptr},
-        {"velocity_damping", &config.velocityDamping, nullptr},
-        {"motion_prior_weight", &config.motionPriorWeight, nullptr},
-        {"joint_limit_weight", &config.jointLimitWeight, nullptr},
-        {"robust_k", &config.robustK, nullptr},
-        {"damping", &config.damping, nullptr},
-        {"damping_floor", &config.dampingFloor, nullptr},
-        {"max_rotation_step", &config.maxRotationStep, nullptr},
-        {"min_radius_px", &config.minRadiusPx, nullptr},
-        {"min_facing", &config.minFacing, nullptr},
-        {"presmooth_sigma", &config.presmoothSigma, nullptr},
-        {"foreground_low", &config.foregroundLow, nullptr},
-        {"foreground_ramp", &config.foregroundRamp, nullptr},
-        {"lost_overlap", &config.lostOverlap, nullptr},
-        {"keyframe_overlap", &config.keyframeOverlap, nullptr},
-        {"iterations0", nullptr, &config.iterations[0]},
-        {"iterations1", nullptr, &config.iterations[1]},
-        {"iterations2", nullptr, &config.iterations[2]},
-        {"iterations3", nullptr, &config.iterations[3]},
-        {"contour_per_capsule", nullptr, &config.contourPerCapsule},
-        {"min_observed_points", nullptr, &config.minObservedPoints},
-        {"consistent_sigmas", &config.consistentSigmas, nullptr},
-        {"hide_above", &config.hideAbove, nullptr},
-        {"show_below", &config.showBelow, nullptr},
-        {"min_visible_share", &config.minVisibleShare, nullptr},
-        {"hide_frames", nullptr, &config.hideFrames},
-        {"show_frames", nullptr, &config.showFrames},
-        {"occluder_memory_frames", nullptr, &config.occluderMemoryFrames},
-        {"min_features_per_capsule", nullptr, &config.minFeaturesPerCapsule},
-    };
     for (const std::string &assignment : cl.getAll("set")) {
         const auto eq = assignment.find('=');
         const std::string name = assignment.substr(0, eq);
-        const Field *field = nullptr;
-        for (const Field &f : fields)
-            if (name == f.name) field = &f;
-        if (eq == std::string::npos || !field) throw std::runtime_error("--set: unknown tracker setting '" + name + "'");
         char *end = nullptr;
-        const std::string value = assignment.substr(eq + 1);
+        const std::string value = eq == std::string::npos ? "" : assignment.substr(eq + 1);
         const double v = std::strtod(value.c_str(), &end);
         if (value.empty() || *end) throw std::runtime_error("--set " + name + ": '" + value + "' is not a number");
-        if (field->f) *field->f = static_cast<float>(v);
-        else *field->i = static_cast<int>(v);
+        check(applyTrackerSetting(config, name.c_str(), v), "--set");
     }
     if (cl.has("features")) config.maxFeatures = cl.getInt("features");
     if (cl.has("levels")) config.levels = cl.getInt("levels");
@@ -205,31 +157,21 @@ int run(const host::CommandLine &cl)
     const double fps = session->video.frameRate();
     // Without --basis, the built-in one when it fits the skeleton.
     bool completing = !cl.flagSet("no-completion");
-    if (completing && cl.has("basis")) {
-        check(readBasisFile(cl.get("basis").c_str(), session->basis));
-    } else if (completing) {
-        check(EigenBasis::fromTables(builtinBasisTables(), session->basis), "built-in basis");
-        if (!session->basis.layoutFor(skeleton)) {
-            std::fprintf(stderr, "track: the built-in basis (CMU 131) does not fit %s: hidden joints keep their last "
-                                 "value (give --basis)\n",
-                         skeletonPath.c_str());
-            completing = false;
-        }
+    if (completing) {
+        const char *note = nullptr;
+        check(chooseBasis(cl.has("basis") ? cl.get("basis").c_str() : nullptr, skeleton, session->basis, completing,
+                          &note));
+        if (note) std::fprintf(stderr, "track: %s: hidden joints keep their last value (give --basis)\n", note);
     }
     CompletionOptions completion;
-    if (cl.get("config") == "paper") completion.method = CompletionMethod::Paper;
+    completion.method = defaultCompletionMethod(cl.get("config") == "paper", completing ? &session->basis : nullptr, fps);
     if (cl.has("completion")) {
         Expected<CompletionMethod> method = parseCompletionMethod(cl.get("completion").c_str());
         check(method.status(), "--completion");
         completion.method = *method;
-    }
-    if (completing && !cl.has("completion") && completion.method == CompletionMethod::Temporal) {
-        const double steps = session->basis.frameRate() / fps;
-        if (std::fabs(steps - std::round(steps)) > 0.1 || std::round(steps) < 1) {
-            std::fprintf(stderr, "track: the basis models %g frames/s and the video is %g: completing per frame "
-                                 "(regularised) instead of temporal\n", session->basis.frameRate(), fps);
-            completion.method = CompletionMethod::Regularised;
-        }
+    } else if (completion.method == CompletionMethod::Regularised) {
+        std::fprintf(stderr, "track: the basis models %g frames/s and the video is %g: completing per frame "
+                             "(regularised) instead of temporal\n", session->basis.frameRate(), fps);
     }
     completion.adaptive = cl.flagSet("adaptive");
     if (cl.has("shrinkage")) completion.shrinkage = cl.getDouble("shrinkage");

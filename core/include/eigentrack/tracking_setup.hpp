@@ -1,0 +1,30 @@
+#pragma once
+// The choices `eigentrack track` and eigentrackd make the same way, in one
+// place: tracker settings by name, which basis to use, and which completion
+// method suits the video.
+
+#include "eigentrack/eigen_basis.hpp"
+#include "eigentrack/gradient_tracker.hpp"
+#include "eigentrack/posture_completion.hpp"
+
+namespace eigentrack {
+
+// Sets one numeric TrackerConfig field by its documented name
+// (docs/tracker.md, "Settings"), e.g. "texture_weight" or "iterations0".
+// Fails naming an unknown setting.
+Status applyTrackerSetting(TrackerConfig &config, const char *name, double value);
+// The names applyTrackerSetting accepts, nullptr-terminated.
+const char *const *trackerSettingNames();
+
+// The basis to complete with: the file at `path`, or the built-in one when
+// path is nullptr or "builtin". usable is false (and note says why) when the
+// built-in basis does not fit the skeleton; a file that does not fit is an
+// error, since it was asked for.
+Status chooseBasis(const char *path, const Skeleton &skeleton, EigenBasis &out, bool &usable, const char **note);
+
+// temporal (paper with the paper's tracker), unless the basis' rate is not a
+// whole multiple of the video's, which the temporal model needs: then the
+// per-frame regularised method.
+CompletionMethod defaultCompletionMethod(bool paperTracker, const EigenBasis *basis, double fps);
+
+}  // namespace eigentrack
