@@ -590,7 +590,6 @@ void GradientTracker::addPriorRows(const Pose &predicted)
     if (prior_ && prior_->weight > 0.0) {
         // −log N(x + Δ; c, P⁻¹) with dx/dω ≈ I: A += w·P, b −= w·P·(x − c).
         const PostureLayout &pl = prior_->layout;
-        const int m = pl.size();
         PostureVector x;
         pl.postureFromPose(pose_, x);
         const PostureVector r = prior_->precision * (x - prior_->mean);
@@ -605,7 +604,6 @@ void GradientTracker::addPriorRows(const Pose &predicted)
             }
             b_.segment<3>(oi) -= w * r.segment<3>(3 * i);
         }
-        (void)m;
     }
     // Joints that are not observed are not solved: nothing in the image
     // constrains them, and a child's rows would move them at random.
