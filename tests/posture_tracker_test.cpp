@@ -5,6 +5,7 @@
 
 #include <memory>
 
+#include "eigentrack/builtin_basis.hpp"
 #include "eigentrack/host/posture_data.hpp"
 #include "eigentrack/kinematics.hpp"
 #include "eigentrack/posture_tracker.hpp"
@@ -171,6 +172,30 @@ TEST_F(PostureTrackerTest, RejectsABasisOfAnotherSkeleton)
                               .message())
                   .rfind("the basis models motion at 30 frames/s", 0),
               0u);
+}
+
+TEST_F(PostureTrackerTest, ABasisJointTheTrackerKeepsFixedCountsAsObserved)
+{
+    auto loop = std::make_unique<Loop>();
+    const Skeleton &skeleton = clip_->motion.skeleton;
+    bool fixed[kMaxJoints];
+    defaultFixedJoints(skeleton, fixed);
+    ASSERT_TRUE(markFixedJoints(skeleton, "LHipJoint,RHipJoint,LeftWrist", fixed));
+    Expected<ParameterLayout> layout = ParameterLayout::create(skeleton, fixed);
+    ASSERT_TRUE(layout);
+    ASSERT_TRUE(loop->tracker.configure(skeleton, clip_->shape, *layout, clip_->camera, TrackerConfig(), nullptr));
+    ASSERT_TRUE(EigenBasis::fromTables(builtinBasisTables(), loop->basis));
+    ASSERT_TRUE(loop->posture.configure(loop->tracker, skeleton, &loop->basis, CompletionOptions(), 1.0 / 30));
+    ASSERT_TRUE(loop->posture.initialize(clip_->frame(0), clip_->truth(0)));
+    const int wrist = skeleton.find("LeftWrist");
+    PostureFrame out;
+    for (int i = 10; i < 20; ++i) {
+        const std::vector<std::uint8_t> frame = covered(*clip_, i);
+        ASSERT_TRUE(loop->posture.track(
+            ImageView<const std::uint8_t>(frame.data(), clip_->camera.width, clip_->camera.height), out));
+        EXPECT_FALSE(out.completed[wrist]);
+        EXPECT_LT(loop->posture.pose().rotation[wrist].angularDistance(clip_->truth(0).rotation[wrist]), 1e-9);
+    }
 }
 
 }  // namespace

@@ -18,13 +18,8 @@ Status PostureTracker::configure(GradientTracker &tracker, const Skeleton &skele
     Expected<PostureLayout> layout = basis->layoutFor(skeleton);
     ET_TRY(layout.status());
     layout_ = *layout;
-    // The tracker must be free to move every joint the basis describes.
-    for (int i = 0; i < layout_.jointCount(); ++i) {
-        const int j = layout_.joint(i);
-        if (!tracker.layout().isFree(j) || j == tracker.layout().rootJoint())
-            return Status::error(EINVAL, "basis joint '%s' is fixed (or the root) in the tracker's layout",
-                                 skeleton.joint(j).name);
-    }
+    // Basis joints the tracker keeps fixed count as observed: their value
+    // (the initial pose's) is known.
     if (options.method == CompletionMethod::Temporal) {
         const double steps = basis->frameRate() * frameInterval;
         if (std::fabs(steps - std::round(steps)) > 0.1 || std::round(steps) < 1)
@@ -81,7 +76,7 @@ Status PostureTracker::track(const ImageView<const std::uint8_t> &frame, Posture
     layout_.postureFromPose(tracker_->pose(), posture_);
     PostureMask mask = PostureMask::all(layout_.size());
     for (int i = 0; i < layout_.jointCount(); ++i)
-        if (!out.tracking.jointObserved[layout_.joint(i)])
+        if (out.completed[layout_.joint(i)])
             for (int k = 0; k < 3; ++k) mask.observed[3 * i + k] = false;
     Expected<Completion> completion = completer_.complete(posture_, mask, frameInterval_);
     if (!completion) {
