@@ -172,7 +172,7 @@ Status LibcameraSource::open(const SourceSettings &settings)
     packed_ = choice->packed;
     std::snprintf(formatName_, sizeof(formatName_), "%s", choice->name);
     if (packed_)
-        for (auto &copy : copies_) ET_TRY(copy.resize(w, h));
+        ET_TRY(copies_.resize(w, h));
 
     d.allocator = std::make_unique<lc::FrameBufferAllocator>(d.camera);
     ret = d.allocator->allocate(d.stream);
@@ -224,7 +224,7 @@ Status LibcameraSource::start()
     if (ret < 0) return Status::error(-ret, "%s: Camera::start failed: %s", name_, std::strerror(-ret));
     d.running = true;
     haveSequence_ = false;
-    for (bool &held : copyHeld_) held = false;
+    copies_.releaseAll();
     for (std::size_t i = 0; i < d.requests.size(); ++i) {
         d.requests[i]->reuse(lc::Request::ReuseBuffers);
         ret = d.camera->queueRequest(d.requests[i].get());
@@ -240,8 +240,7 @@ Expected<Frame> LibcameraSource::waitFrame(int timeoutMs)
     Impl &d = *impl_;
     int copy = -1;
     if (packed_) {
-        for (int i = 0; i < kLumaCopies && copy < 0; ++i)
-            if (!copyHeld_[i]) copy = i;
+        copy = copies_.free();
         if (copy < 0) return Status::error(EBUSY, "%s: both luma copies are held: release a frame first", name_);
     }
     const std::int64_t deadline = monotonicNowNs() + static_cast<std::int64_t>(timeoutMs) * 1000000LL;
@@ -281,7 +280,11 @@ Expected<Frame> LibcameraSource::waitFrame(int timeoutMs)
             ++stats_.errorFrames;
             Frame requeue;
             requeue.slot = index;
-            ET_TRY(release(requeue));
+            const Status requeued = release(requeue);
+            if (!requeued) {
+                copies_.release(copy);
+                return requeued;
+            }
             continue;
         }
         Frame frame;
@@ -290,12 +293,16 @@ Expected<Frame> LibcameraSource::waitFrame(int timeoutMs)
         frame.sequence = meta.sequence;
         frame.timestampNs = static_cast<std::int64_t>(meta.timestamp);  // CLOCK_MONOTONIC (V4L2's)
         if (packed_) {
-            extractLuma(d.packedFormat, d.mappings[index].luma, d.stride, copies_[copy].view());
+            const ImageView<std::uint8_t> luma = copies_.hold(copy);
+            extractLuma(d.packedFormat, d.mappings[index].luma, d.stride, luma);
             Frame requeue;
             requeue.slot = index;
-            ET_TRY(release(requeue));
-            copyHeld_[copy] = true;
-            frame.luma = copies_[copy].view().data;
+            const Status requeued = release(requeue);
+            if (!requeued) {
+                copies_.release(copy);
+                return requeued;
+            }
+            frame.luma = luma.data;
             frame.stride = width_;
             frame.slot = kCopySlot + copy;
         } else {
@@ -310,10 +317,7 @@ Expected<Frame> LibcameraSource::waitFrame(int timeoutMs)
 
 Status LibcameraSource::release(const Frame &frame)
 {
-    if (frame.slot >= kCopySlot && frame.slot < kCopySlot + kLumaCopies && copyHeld_[frame.slot - kCopySlot]) {
-        copyHeld_[frame.slot - kCopySlot] = false;
-        return Status::ok();
-    }
+    if (copies_.release(frame.slot - kCopySlot)) return Status::ok();
     if (!impl_ || frame.slot < 0 || frame.slot >= static_cast<int>(impl_->requests.size()) ||
         impl_->queued[frame.slot])
         return Status::error(EINVAL, "%s: release of frame %u, which is not held (slot %d)", name_, frame.sequence,
@@ -339,7 +343,7 @@ Status LibcameraSource::stop()
     while (d.completed.pop(index)) {
     }
     for (bool &queued : d.queued) queued = false;
-    for (bool &held : copyHeld_) held = false;
+    copies_.releaseAll();
     if (ret < 0) return Status::error(-ret, "%s: Camera::stop failed: %s", name_, std::strerror(-ret));
     return Status::ok();
 }

@@ -142,7 +142,7 @@ Status V4l2Source::negotiateFormat(const SourceSettings &settings)
     packed_ = choice->packed;
     packedFormat_ = choice->packedFormat;
     if (packed_)
-        for (auto &copy : copies_) ET_TRY(copy.resize(w, h));
+        ET_TRY(copies_.resize(w, h));
     return Status::ok();
 }
 
@@ -217,7 +217,7 @@ Status V4l2Source::start()
     if (streaming_) return Status::ok();
     for (int i = 0; i < bufferCount_; ++i)
         if (!buffers_[i].queued) ET_TRY(queue(i));
-    for (bool &held : copyHeld_) held = false;
+    copies_.releaseAll();
     int error = 0;
     int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     if (xioctl(VIDIOC_STREAMON, &type, error) < 0) return fail(error, "VIDIOC_STREAMON");
@@ -231,8 +231,7 @@ Expected<Frame> V4l2Source::waitFrame(int timeoutMs)
     if (!streaming_) return Status::error(EINVAL, "%s: waitFrame() while not streaming", name_);
     int copy = -1;
     if (packed_) {
-        for (int i = 0; i < kLumaCopies && copy < 0; ++i)
-            if (!copyHeld_[i]) copy = i;
+        copy = copies_.free();
         if (copy < 0) return Status::error(EBUSY, "%s: both luma copies are held: release a frame first", name_);
     }
     const std::int64_t deadline = monotonicNowNs() + static_cast<std::int64_t>(timeoutMs) * 1000000LL;
@@ -296,10 +295,14 @@ Expected<Frame> V4l2Source::waitFrame(int timeoutMs)
                                       : monotonicNowNs();
         const auto *data = static_cast<const std::uint8_t *>(buffers_[index].address);
         if (packed_) {
-            extractLuma(packedFormat_, data, stride_, copies_[copy].view());
-            ET_TRY(queue(index));
-            copyHeld_[copy] = true;
-            frame.luma = copies_[copy].view().data;
+            const ImageView<std::uint8_t> luma = copies_.hold(copy);
+            extractLuma(packedFormat_, data, stride_, luma);
+            const Status queued = queue(index);
+            if (!queued) {
+                copies_.release(copy);
+                return queued;
+            }
+            frame.luma = luma.data;
             frame.stride = width_;
             frame.slot = kBuffers + copy;
         } else {
@@ -314,10 +317,7 @@ Expected<Frame> V4l2Source::waitFrame(int timeoutMs)
 
 Status V4l2Source::release(const Frame &frame)
 {
-    if (frame.slot >= kBuffers && frame.slot < kBuffers + kLumaCopies && copyHeld_[frame.slot - kBuffers]) {
-        copyHeld_[frame.slot - kBuffers] = false;
-        return Status::ok();
-    }
+    if (copies_.release(frame.slot - kBuffers)) return Status::ok();
     if (frame.slot < 0 || frame.slot >= bufferCount_ || buffers_[frame.slot].queued)
         return Status::error(EINVAL, "%s: release of frame %u, which is not held (slot %d)", name_, frame.sequence,
                              frame.slot);
@@ -330,7 +330,7 @@ Status V4l2Source::stop()
     if (!streaming_) return Status::ok();
     streaming_ = false;
     for (int i = 0; i < bufferCount_; ++i) buffers_[i].queued = false;  // STREAMOFF dequeues every buffer
-    for (bool &held : copyHeld_) held = false;
+    copies_.releaseAll();
     int error = 0;
     int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     if (xioctl(VIDIOC_STREAMOFF, &type, error) < 0) return fail(error, "VIDIOC_STREAMOFF");

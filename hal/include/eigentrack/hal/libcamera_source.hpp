@@ -15,6 +15,7 @@
 // allocates only in open() (the camera manager and the requests).
 
 #include "eigentrack/hal/frame_source.hpp"
+#include "eigentrack/hal/luma_copies.hpp"
 
 namespace eigentrack::hal {
 
@@ -44,7 +45,6 @@ public:
     struct Impl;
 
 private:
-    static constexpr int kLumaCopies = 2;
     static constexpr int kCopySlot = 1000;  // Frame::slot of luma copy i is kCopySlot + i
 
     const char *target_;
@@ -57,8 +57,7 @@ private:
     bool packed_ = false;
     bool haveSequence_ = false;
     std::uint32_t lastSequence_ = 0;
-    bool copyHeld_[kLumaCopies] = {};
-    ImageBuffer<std::uint8_t, kMaxImagePixels> copies_[kLumaCopies];
+    LumaCopies copies_;
     SourceStats stats_;
 };
 

@@ -15,6 +15,7 @@
 
 #include "eigentrack/hal/device_ops.hpp"
 #include "eigentrack/hal/frame_source.hpp"
+#include "eigentrack/hal/luma_copies.hpp"
 #include "eigentrack/hal/luma_conversion.hpp"
 
 namespace eigentrack::hal {
@@ -80,11 +81,8 @@ private:
     bool haveSequence_ = false;
     std::uint32_t lastSequence_ = 0;
     bool monotonicTimestamps_ = true;
-    // Packed formats: luma copies, each free or held by the consumer (its
-    // Frame::slot is kBuffers + the copy's index).
-    static constexpr int kLumaCopies = 2;
-    bool copyHeld_[kLumaCopies] = {};
-    ImageBuffer<std::uint8_t, kMaxImagePixels> copies_[kLumaCopies];
+    // Packed formats: luma copies (Frame::slot is kBuffers + the copy's index).
+    LumaCopies copies_;
     SourceStats stats_;
 };
 
