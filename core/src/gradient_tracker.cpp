@@ -869,8 +869,9 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
     result.frame = frame_;
     ET_TRY(pyramid_.build(frame, config_.levels, config_.presmoothSigma));
     ET_TRY(buildForeground());
-    for (int c = 0; c < occluderColumns_ * occluderRows_; ++c)
-        if (occluderCells_[c]) --occluderCells_[c];
+    if (config_.occluderMemoryFrames > 0)
+        for (int c = 0; c < occluderColumns_ * occluderRows_; ++c)
+            if (occluderCells_[c]) --occluderCells_[c];
     selectFeatures();
     result.features = featureCount_;
     for (int i = 0; i < featureCount_; ++i) ++result.featuresPerCapsule[features_[i].capsule];
