@@ -55,7 +55,7 @@ void BackgroundModel::update(const ImageView<const float> &frame, const ImageVie
 }
 
 void BackgroundModel::foreground(const ImageView<const float> &frame, float low, float high,
-                                 ImageView<std::uint8_t> out) const
+                                 const ImageView<std::uint8_t> &out) const
 {
     const float gain = kForegroundOne / std::max(high - low, 1e-3f);
     for (int y = 0; y < height_; ++y) {

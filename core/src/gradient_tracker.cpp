@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 
 namespace eigentrack {
 
@@ -211,59 +212,76 @@ float GradientTracker::robustWeight(float r, float sigma) const
     return 1.0f;
 }
 
-void GradientTracker::flushBlock()
+void GradientTracker::flushMoments()
 {
-    if (blockJoint_ < 0) return;
-    const Chain &chain = chains_[blockJoint_];
-    const int m = 3 * chain.count;
-    for (int a = 0; a < m; ++a) {
-        const int pa = chain.params[a / 3] + a % 3;
-        b_[pa] += blockRhs_[a];
-        for (int c = a; c < m; ++c) {
-            const int pc = chain.params[c / 3] + c % 3;
-            const double v = block_[a * kMaxChainParams + c];
-            A_(pa, pc) += v;
-            if (pa != pc) A_(pc, pa) += v;
+    for (int t = 0; t < momentJointCount_; ++t) {
+        const int joint = momentJoints_[t];
+        RowMoments &moments = moments_[joint];
+        moments.inUse = false;
+        const Chain &chain = chains_[joint];
+        // Every row of one joint is g = M·h with the same M (see accumulate),
+        // so its share of A is M·S·Mᵀ and of b is M·q.
+        Eigen::Matrix<double, 6, 6> S;
+        for (int a = 0, k = 0; a < 6; ++a)
+            for (int c = a; c < 6; ++c, ++k) S(a, c) = S(c, a) = moments.upper[k];
+        const Eigen::Map<const Eigen::Matrix<double, 6, 1>> q(moments.rhs);
+        Eigen::Matrix<double, 3, 6> M[kMaxChainLength + 1];
+        Eigen::Matrix<double, 3, 6> MS[kMaxChainLength + 1];
+        for (int e = 0; e < chain.count; ++e) {
+            M[e].setZero();
+            if (chain.joints[e] < 0) {
+                const int parent = skeleton_.joint(layout_.rootJoint()).parent;
+                if (parent < 0)
+                    M[e].rightCols<3>().setIdentity();
+                else
+                    M[e].rightCols<3>() = world_.joint[parent].R.transpose();
+            } else {
+                const RigidTransform &f = world_.joint[chain.joints[e]];
+                Eigen::Matrix3d originCross;
+                originCross << 0, -f.t.z(), f.t.y(), f.t.z(), 0, -f.t.x(), -f.t.y(), f.t.x(), 0;
+                M[e].leftCols<3>() = f.R.transpose();
+                M[e].rightCols<3>() = -f.R.transpose() * originCross;
+            }
+            MS[e] = M[e] * S;
+            b_.segment<3>(chain.params[e]) += M[e] * q;
+        }
+        for (int e = 0; e < chain.count; ++e) {
+            const int pe = chain.params[e];
+            A_.block<3, 3>(pe, pe) += MS[e] * M[e].transpose();
+            for (int f = e + 1; f < chain.count; ++f) {
+                const int pf = chain.params[f];
+                const Eigen::Matrix3d v = MS[e] * M[f].transpose();
+                A_.block<3, 3>(pe, pf) += v;
+                A_.block<3, 3>(pf, pe) += v.transpose();
+            }
         }
     }
-    blockJoint_ = -1;
+    momentJointCount_ = 0;
 }
 
 void GradientTracker::accumulate(int joint, const Eigen::Vector3d &p, const Eigen::Vector3d &coupling, float residual,
                                  float weight)
 {
-    const Chain &chain = chains_[joint];
-    const int m = 3 * chain.count;
-    if (m == 0 || weight <= 0) return;
-    if (joint != blockJoint_) {
-        flushBlock();
-        blockJoint_ = joint;
-        for (int a = 0; a < m; ++a) {
-            blockRhs_[a] = 0;
-            std::memset(block_ + a * kMaxChainParams, 0, sizeof(float) * m);
-        }
+    if (chains_[joint].count == 0 || weight <= 0) return;
+    RowMoments &moments = moments_[joint];
+    if (!moments.inUse) {
+        moments.inUse = true;
+        std::fill(std::begin(moments.upper), std::end(moments.upper), 0.0);
+        std::fill(std::begin(moments.rhs), std::end(moments.rhs), 0.0);
+        momentJoints_[momentJointCount_++] = joint;
     }
-    // Row of the linearised constraint g·Δθ + r = 0: for a rotation block
-    // of joint j, R_jᵀ·((p − o_j) × c); for the root translation, R_parentᵀ·c.
-    float *g = rowScratch_;
-    for (int e = 0; e < chain.count; ++e) {
-        Eigen::Vector3d block;
-        if (chain.joints[e] < 0) {
-            const int parent = skeleton_.joint(layout_.rootJoint()).parent;
-            block = parent < 0 ? coupling : Eigen::Vector3d(world_.joint[parent].R.transpose() * coupling);
-        } else {
-            const RigidTransform &f = world_.joint[chain.joints[e]];
-            block = f.R.transpose() * (p - f.t).cross(coupling);
-        }
-        g[3 * e] = static_cast<float>(block.x());
-        g[3 * e + 1] = static_cast<float>(block.y());
-        g[3 * e + 2] = static_cast<float>(block.z());
-    }
-    for (int a = 0; a < m; ++a) {
-        const float wa = weight * g[a];
-        blockRhs_[a] -= wa * residual;
-        float *row = block_ + a * kMaxChainParams;
-        for (int c = a; c < m; ++c) row[c] += wa * g[c];
+    // The row of the linearised constraint g·Δθ + r = 0 has, for the
+    // rotation block of joint j, R_jᵀ·((p − o_j) × c) = R_jᵀ·(p × c − o_j × c),
+    // and for the root translation R_parentᵀ·c. Both are linear in
+    // h = (p × c, c), through a matrix that depends on the joint only. So a
+    // row costs one 6 × 6 rank-one update, whatever the chain's length.
+    const Eigen::Vector3d m = p.cross(coupling);
+    const double h[6] = {m.x(), m.y(), m.z(), coupling.x(), coupling.y(), coupling.z()};
+    const double w = weight, wr = static_cast<double>(weight) * residual;
+    for (int a = 0, k = 0; a < 6; ++a) {
+        const double wa = w * h[a];
+        moments.rhs[a] -= wr * h[a];
+        for (int c = a; c < 6; ++c, ++k) moments.upper[k] += wa * h[c];
     }
 }
 
@@ -297,8 +315,8 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
             continue;
         const Eigen::Matrix<double, 2, 3> Jp = s * camera_.projectionJacobian(pc);
         occluded_[i] = inOccluder(uv.x(), uv.y());
-        coupling_[i] = RcT * (Jp.transpose() * Eigen::Vector2d(gx, gy));
-        pointWorld_[i] = p;
+        coupling_[i] = (RcT * (Jp.transpose() * Eigen::Vector2d(gx, gy))).cast<float>();
+        pointWorld_[i] = p.cast<float>();
         value_[i] = value;
         sampled_[i] = true;
         ++sampled;
@@ -359,7 +377,7 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
             wr += wx * residualX_[i];
         }
         if (w > 0 && capsuleObserved_[features_[i].capsule] && !occluded_[i])
-            accumulate(features_[i].joint, pointWorld_[i], coupling_[i], wr / w, w);
+            accumulate(features_[i].joint, pointWorld_[i].cast<double>(), coupling_[i].cast<double>(), wr / w, w);
     }
     sigmaTexture_ = sigmaX;
     sigmaTemporal_ = sigmaT;
@@ -403,8 +421,8 @@ bool GradientTracker::addContourPoint(int level, int capsule, const Eigen::Vecto
     const double s = 1.0 / (1 << level);
     const Eigen::Matrix3d RcT = camera_.R.transpose();
     const Eigen::Matrix<double, 2, 3> Jp = s * camera_.projectionJacobian(pc);
-    contourWorld_[contourCount_] = RcT * (pc - camera_.t);
-    contourCoupling_[contourCount_] = RcT * (Jp.transpose() * n);
+    contourWorld_[contourCount_] = (RcT * (pc - camera_.t)).cast<float>();
+    contourCoupling_[contourCount_] = (RcT * (Jp.transpose() * n)).cast<float>();
     contourResidual_[contourCount_] = -best;
     contourJoint_[contourCount_] = shape_.capsules[capsule].joint;
     ++contourCount_;
@@ -445,7 +463,7 @@ int GradientTracker::buildContourRows(int level)
     const float scale = config_.silhouetteEquivalentGradient;
     const float weight = config_.silhouetteWeight * scale * scale;
     for (int i = 0; i < contourCount_; ++i)
-        accumulate(contourJoint_[i], contourWorld_[i], contourCoupling_[i], contourResidual_[i],
+        accumulate(contourJoint_[i], contourWorld_[i].cast<double>(), contourCoupling_[i].cast<double>(), contourResidual_[i],
                    weight * robustWeight(contourResidual_[i], sigma));
     return contourCount_;
 }
@@ -492,32 +510,64 @@ int GradientTracker::buildAttractionRows(int level)
     if (count == 0) return 0;
 
     // Foreground the model does not cover pulls the nearest silhouette
-    // point outward by its distance along that point's normal.
+    // point outward by its distance along that point's normal. Only pixels
+    // within range of a candidate can pull, so the scan covers the
+    // candidates' bounding box, and each pixel looks only at the candidates
+    // binned in the 3 × 3 grid cells around it (a cell is at least the range).
     const ImageView<const std::uint8_t> fg = foreground_.level(level);
     rasterizeBodyMask(body_, 0.0f, ImageView<std::uint8_t>(mask_.view().data, camera_.width, camera_.height));
     const float range = config_.attractionRangePx;
-    const int step = 1;
-    for (int y = 0; y < fg.height; y += step) {
+    const int cell = std::max({static_cast<int>(std::ceil(range)), (fg.width + kAttractionGridSide - 1) / kAttractionGridSide,
+                               (fg.height + kAttractionGridSide - 1) / kAttractionGridSide, 1});
+    const int gridWidth = fg.width / cell + 1, gridHeight = fg.height / cell + 1;
+    std::int16_t *cellHead = attractionCellHead_;
+    std::int16_t *next = attractionNext_;
+    std::fill(cellHead, cellHead + gridWidth * gridHeight, static_cast<std::int16_t>(-1));
+    float minX = fg.width, minY = fg.height, maxX = -1, maxY = -1;
+    // Prepend in reverse so that every cell lists its candidates in index
+    // order: ties then go to the lowest index, as in a plain scan.
+    for (int c = count - 1; c >= 0; --c) {
+        const Eigen::Vector2f &u = candidates[c].u;
+        minX = std::min(minX, u.x());
+        minY = std::min(minY, u.y());
+        maxX = std::max(maxX, u.x());
+        maxY = std::max(maxY, u.y());
+        const int gx = std::clamp(static_cast<int>(std::floor(u.x() / cell)), 0, gridWidth - 1);
+        const int gy = std::clamp(static_cast<int>(std::floor(u.y() / cell)), 0, gridHeight - 1);
+        next[c] = cellHead[gy * gridWidth + gx];
+        cellHead[gy * gridWidth + gx] = static_cast<std::int16_t>(c);
+    }
+    const int x0 = std::max(0, static_cast<int>(std::floor(minX - range))),
+              x1 = std::min(fg.width - 1, static_cast<int>(std::ceil(maxX + range)));
+    const int y0 = std::max(0, static_cast<int>(std::floor(minY - range))),
+              y1 = std::min(fg.height - 1, static_cast<int>(std::ceil(maxY + range)));
+    for (int y = y0; y <= y1; ++y) {
         const std::uint8_t *row = fg.row(y);
-        for (int x = 0; x < fg.width; x += step) {
+        const int my = std::clamp(static_cast<int>(Pyramid::fromLevel(static_cast<float>(y), level) + 0.5f), 0,
+                                  camera_.height - 1);
+        const int gy = std::min(y / cell, gridHeight - 1);
+        for (int x = x0; x <= x1; ++x) {
             if (row[x] == kForegroundUnknown || row[x] < kForegroundOne / 2) continue;
             // Coverage from the level-0 mask at this pixel's centre.
-            const int x0 = std::clamp(static_cast<int>(Pyramid::fromLevel(static_cast<float>(x), level) + 0.5f), 0,
+            const int mx = std::clamp(static_cast<int>(Pyramid::fromLevel(static_cast<float>(x), level) + 0.5f), 0,
                                       camera_.width - 1);
-            const int y0 = std::clamp(static_cast<int>(Pyramid::fromLevel(static_cast<float>(y), level) + 0.5f), 0,
-                                      camera_.height - 1);
-            if (mask_.at(x0, y0) || inOccluder(x0, y0)) continue;
+            if (mask_.at(mx, my) || inOccluder(mx, my)) continue;
+            const int gx = std::min(x / cell, gridWidth - 1);
             int best = -1;
             float bestDistance = range;
-            for (int c = 0; c < count; ++c) {
-                const float dx = x - candidates[c].u.x(), dy = y - candidates[c].u.y();
-                // Only points whose outward normal faces the pixel.
-                const float along = dx * candidates[c].n.x() + dy * candidates[c].n.y();
-                if (along <= 0) continue;
-                const float distance = std::sqrt(dx * dx + dy * dy);
-                if (distance < bestDistance) {
-                    bestDistance = distance;
-                    best = c;
+            for (int cy = std::max(gy - 1, 0); cy <= std::min(gy + 1, gridHeight - 1); ++cy) {
+                for (int cx = std::max(gx - 1, 0); cx <= std::min(gx + 1, gridWidth - 1); ++cx) {
+                    for (int c = cellHead[cy * gridWidth + cx]; c >= 0; c = next[c]) {
+                        const float dx = x - candidates[c].u.x(), dy = y - candidates[c].u.y();
+                        // Only points whose outward normal faces the pixel.
+                        const float along = dx * candidates[c].n.x() + dy * candidates[c].n.y();
+                        if (along <= 0) continue;
+                        const float distance = std::sqrt(dx * dx + dy * dy);
+                        if (distance < bestDistance || (distance == bestDistance && best >= 0 && c < best)) {
+                            bestDistance = distance;
+                            best = c;
+                        }
+                    }
                 }
             }
             if (best < 0) continue;
@@ -638,11 +688,10 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         body_.update(shape_, world_, camera_);
         A_.setZero(n, n);
         b_.setZero(n);
-        blockJoint_ = -1;
         float sigma = 0;
         const int points = buildImageRows(level, sigma);
         const int contour = buildContourRows(level) + buildAttractionRows(level);
-        flushBlock();
+        flushMoments();
         if (level == 0) {
             result.residualGrey = sigma;
             result.contourPoints = contour;
@@ -744,7 +793,7 @@ void GradientTracker::assessSegments(TrackResult &result)
         if (std::fabs(residualX_[i]) <= limit) continue;
         // A mismatch on the background is the tracker's error, not a cover.
         Eigen::Vector2d uv;
-        if (!camera_.project(camera_.toCamera(pointWorld_[i]), uv)) continue;
+        if (!camera_.project(camera_.toCamera(pointWorld_[i].cast<double>()), uv)) continue;
         const int x = static_cast<int>(uv.x() + 0.5), y = static_cast<int>(uv.y() + 0.5);
         if (x < 0 || y < 0 || x >= fg.width || y >= fg.height) continue;
         const std::uint8_t f = fg.at(x, y);

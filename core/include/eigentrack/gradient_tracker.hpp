@@ -215,7 +215,7 @@ private:
     void addPriorRows(const Pose &predicted);
     void accumulate(int joint, const Eigen::Vector3d &pWorld, const Eigen::Vector3d &coupling, float residual,
                     float weight);
-    void flushBlock();
+    void flushMoments();
     float robustWeight(float residual, float sigma) const;
     float measureOverlap();
     void rememberFrame(bool keyframe);
@@ -267,7 +267,8 @@ private:
 
     // Per-iteration scratch.
     float residualT_[kMaxFeaturePoints], residualX_[kMaxFeaturePoints], value_[kMaxFeaturePoints];
-    Eigen::Vector3d coupling_[kMaxFeaturePoints], pointWorld_[kMaxFeaturePoints];
+    // Float is plenty for one row's geometry; the sums are formed in double.
+    Eigen::Vector3f coupling_[kMaxFeaturePoints], pointWorld_[kMaxFeaturePoints];
     bool sampled_[kMaxFeaturePoints];
     bool occluded_[kMaxFeaturePoints];  // inside a remembered occluder
     float gain_[kMaxCapsules], bias_[kMaxCapsules];
@@ -279,15 +280,25 @@ private:
     float scratch_[kMaxFeaturePoints + kMaxContourPoints];
     int contourCount_ = 0;
     int contourJoint_[kMaxContourPoints];
-    Eigen::Vector3d contourWorld_[kMaxContourPoints], contourCoupling_[kMaxContourPoints];
+    Eigen::Vector3f contourWorld_[kMaxContourPoints], contourCoupling_[kMaxContourPoints];
     float contourResidual_[kMaxContourPoints];
     using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxPoseParams, kMaxPoseParams>;
     Matrix A_;
     PoseVector b_;
-    float block_[kMaxChainParams * kMaxChainParams];
-    float blockRhs_[kMaxChainParams];
-    int blockJoint_ = -1;
-    float rowScratch_[kMaxChainParams];
+    // Per joint, the moments of h = (p × c, c) over its rows in one
+    // iteration (accumulate), turned into A and b once (flushMoments).
+    struct RowMoments {
+        double upper[21];  // Σ w·h·hᵀ, upper triangle by rows
+        double rhs[6];     // −Σ w·r·h
+        bool inUse = false;
+    };
+    RowMoments moments_[kMaxJoints];
+    int momentJoints_[kMaxJoints];
+    int momentJointCount_ = 0;
+    // Candidate bins of the unexplained-foreground search (buildAttractionRows).
+    static constexpr int kAttractionGridSide = 64;
+    std::int16_t attractionCellHead_[(kAttractionGridSide + 1) * (kAttractionGridSide + 1)];
+    std::int16_t attractionNext_[kMaxContourPoints];
 };
 
 }  // namespace eigentrack
