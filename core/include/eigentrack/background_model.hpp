@@ -37,7 +37,7 @@ public:
                 float stillGrey, int stillFrames);
     // Per-pixel foreground probability: 0 below `low` grey levels of
     // difference from the background, 1 above `high`, linear between.
-    void foreground(const ImageView<const float> &frame, float low, float high, ImageView<std::uint8_t> out) const;
+    void foreground(const ImageView<const float> &frame, float low, float high, const ImageView<std::uint8_t> &out) const;
     // Robust σ of the frame's difference from the background over known
     // pixels (mostly background, so mostly sensor noise), from a histogram
     // of every `stride`-th pixel.
