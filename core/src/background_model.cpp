@@ -114,6 +114,13 @@ Status ForegroundPyramid::build(const BackgroundModel &background, const ImageVi
     levelCount_ = levels;
     background.foreground(frame, low, high,
                           ImageView<std::uint8_t>(storage_ + offsets_[0], widths_[0], heights_[0]));
+    foregroundPixels_ = 0;
+    for (int y = 0; y < heights_[0]; ++y) {
+        const std::uint8_t *row = level(0).row(y);
+        int count = 0;
+        for (int x = 0; x < widths_[0]; ++x) count += (row[x] >= kForegroundOne / 2) & (row[x] != kForegroundUnknown);
+        foregroundPixels_ += count;
+    }
     for (int k = 1; k < levels; ++k) {
         const ImageView<const std::uint8_t> fine = level(k - 1);
         ImageView<std::uint8_t> coarse(storage_ + offsets_[k], widths_[k], heights_[k]);
@@ -169,13 +176,21 @@ void rasterizeBodyMask(const BodyModel &body, float marginPx, ImageView<std::uin
         const int y1 = std::min(mask.height - 1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r)));
         const Eigen::Vector2d ab = b - a;
         const double len2 = std::max(ab.squaredNorm(), 1e-12);
+        const double r2 = r * r;
+        const auto inside = [&](int x, int y) {
+            const Eigen::Vector2d p(x, y);
+            const double s = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
+            return (p - a - s * ab).squaredNorm() <= r2;
+        };
+        // A stadium is convex, so the pixels it covers in a row are one
+        // span: find its two ends and fill between them.
         for (int y = y0; y <= y1; ++y) {
-            std::uint8_t *row = mask.row(y);
-            for (int x = x0; x <= x1; ++x) {
-                const Eigen::Vector2d p(x, y);
-                const double s = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
-                if ((p - a - s * ab).squaredNorm() <= r * r) row[x] = 255;
-            }
+            int left = x0;
+            while (left <= x1 && !inside(left, y)) ++left;
+            if (left > x1) continue;
+            int right = x1;
+            while (right > left && !inside(right, y)) --right;
+            std::memset(mask.row(y) + left, 255, static_cast<std::size_t>(right - left + 1));
         }
     }
 }

@@ -406,16 +406,21 @@ bool GradientTracker::addContourPoint(int level, int capsule, const Eigen::Vecto
     const float uk = Pyramid::toLevel(static_cast<float>(u0.x()), level);
     const float vk = Pyramid::toLevel(static_cast<float>(u0.y()), level);
     const float nx = static_cast<float>(n.x()), ny = static_cast<float>(n.y());
-    float prev = 0, best = NAN;
-    bool havePrev = false;
-    for (float t = -range; t <= range + 1e-4f; t += step) {
+    // Searched from the outside in, so the first crossing found is the last
+    // one, and the search stops there.
+    const int steps = static_cast<int>(std::floor(2.0f * range / step + 1e-4f));
+    float outer = 0, best = NAN;
+    for (int i = steps; i >= 0; --i) {
+        const float t = -range + i * step;
         // Unseen background inside the model edge is the body hiding it;
         // outside, it says nothing.
         float f;
         if (!sampleForeground(fg, uk + t * nx, vk + t * ny, f, t <= 0 ? 1.0f : -1.0f)) return false;
-        if (havePrev && prev >= 0.5f && f < 0.5f) best = t - step + step * (prev - 0.5f) / std::max(prev - f, 1e-6f);
-        prev = f;
-        havePrev = true;
+        if (i < steps && f >= 0.5f && outer < 0.5f) {
+            best = t + step * (f - 0.5f) / std::max(f - outer, 1e-6f);
+            break;
+        }
+        outer = f;
     }
     if (std::isnan(best)) return false;
     const double s = 1.0 / (1 << level);
@@ -725,16 +730,32 @@ float GradientTracker::measureOverlap()
     rasterizeBodyMask(body_, 0.0f, mask_.view());
     const ImageView<const std::uint8_t> fg = foreground_.level(0);
     const ImageView<const std::uint8_t> mask = mask_.view();
-    long both = 0, either = 0;
-    for (int y = 0; y < fg.height; ++y) {
+    // Body pixels lie in the capsules' bounding box; the foreground outside
+    // it is the pyramid's count minus what the box holds.
+    int x0 = fg.width, x1 = -1, y0 = fg.height, y1 = -1;
+    for (int i = 0; i < body_.capsuleCount(); ++i) {
+        Eigen::Vector2d a, b;
+        double r;
+        body_.stadium(i, a, b, r);
+        x0 = std::min(x0, static_cast<int>(std::floor(std::min(a.x(), b.x()) - r)));
+        x1 = std::max(x1, static_cast<int>(std::ceil(std::max(a.x(), b.x()) + r)));
+        y0 = std::min(y0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - r)));
+        y1 = std::max(y1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r)));
+    }
+    x0 = std::max(x0, 0);
+    y0 = std::max(y0, 0);
+    x1 = std::min(x1, fg.width - 1);
+    y1 = std::min(y1, fg.height - 1);
+    long both = 0, body = 0;
+    for (int y = y0; y <= y1; ++y) {
         const std::uint8_t *f = fg.row(y), *m = mask.row(y);
-        for (int x = 0; x < fg.width; ++x) {
-            if (f[x] == kForegroundUnknown) continue;
-            const bool isFg = f[x] >= kForegroundOne / 2, isBody = m[x] != 0;
-            both += isFg && isBody;
-            either += isFg || isBody;
+        for (int x = x0; x <= x1; ++x) {
+            if (f[x] == kForegroundUnknown || m[x] == 0) continue;
+            ++body;
+            both += f[x] >= kForegroundOne / 2;
         }
     }
+    const long either = foreground_.foregroundPixels() + body - both;
     return either > 0 ? static_cast<float>(both) / static_cast<float>(either) : -1.0f;
 }
 

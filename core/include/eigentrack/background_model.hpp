@@ -61,6 +61,8 @@ public:
     Status build(const BackgroundModel &background, const ImageView<const float> &frame, int levels, float low,
                  float high);
     int levelCount() const { return levelCount_; }
+    // Known level-0 pixels that are foreground (probability ≥ ½).
+    long foregroundPixels() const { return foregroundPixels_; }
     ImageView<const std::uint8_t> level(int k) const
     {
         return ImageView<const std::uint8_t>(storage_ + offsets_[k], widths_[k], heights_[k]);
@@ -68,6 +70,7 @@ public:
 
 private:
     int levelCount_ = 0;
+    long foregroundPixels_ = 0;
     int widths_[kMaxPyramidLevels] = {};
     int heights_[kMaxPyramidLevels] = {};
     std::size_t offsets_[kMaxPyramidLevels] = {};
