@@ -11,6 +11,7 @@
 #include "eigentrack/host/cli.hpp"
 #include "eigentrack/host/evaluation.hpp"
 #include "eigentrack/host/motion.hpp"
+#include "eigentrack/host/occlusion_score.hpp"
 #include "eigentrack/host/plot.hpp"
 #include "eigentrack/shape.hpp"
 
@@ -117,6 +118,38 @@ void printSummary(const host::Evaluation &evaluation, const Scale &scale)
         std::printf("  %-24s %8.2f mm\n", evaluation.points[i].name.c_str(), evaluation.pointMeanMm[i]);
 }
 
+void printOcclusion(const host::CommandLine &cl, const host::Evaluation &evaluation, const Skeleton &skeleton,
+                    const std::string &shapePath)
+{
+    if (evaluation.frames.empty() || evaluation.frames.front().frame != 0)
+        throw std::runtime_error("--occlusion scores from frame 0: leave out --frames");
+    const host::OcclusionTruth occlusion = host::loadOcclusion(cl.get("occlusion"), skeleton);
+    host::OcclusionScoreOptions options;
+    options.reasons = splitNames(cl.get("hidden-why"));
+    for (const std::string &why : options.reasons)
+        if (why != "self" && why != "occluder" && why != "out-of-frame")
+            throw std::runtime_error("--hidden-why takes self, occluder and out-of-frame, not '" + why + "'");
+    if (cl.has("reacquired-mm")) {
+        options.reacquiredMm = cl.getDouble("reacquired-mm");
+        if (!(options.reacquiredMm > 0))
+            throw std::runtime_error("--reacquired-mm must be positive, got " + cl.get("reacquired-mm"));
+    }
+    const host::OcclusionScore s = host::scoreOcclusion(evaluation, occlusion, options);
+    std::printf("hidden        %d point-frames, MPJPE %.2f mm\n", s.hiddenPairs, s.hiddenMpjpeMm);
+    std::printf("visible       %d point-frames, MPJPE %.2f mm\n", s.visiblePairs, s.visibleMpjpeMm);
+    std::printf("reacquired    %d of %d episodes within %.0f mm, mean %.2f s, max %.2f s\n", s.reacquired, s.episodes,
+                options.reacquiredMm, s.meanReacquireSeconds, s.maxReacquireSeconds);
+    if (!cl.has("decisions")) return;
+    if (shapePath.empty()) throw std::runtime_error("--decisions needs the capsules: give --shape or --sequence");
+    Expected<BodyShape> shape = loadShape(shapePath.c_str(), skeleton);
+    if (!shape) throw std::runtime_error(shape.status().message());
+    const host::DecisionAgreement d =
+        host::compareDecisions(host::loadTrackerDecisions(cl.get("decisions"), skeleton), occlusion, *shape, options);
+    std::printf("decisions     %.1f%% agree over %d joint-frames; hidden judged hidden %d of %d, visible judged "
+                "observed %d of %d\n",
+                100.0 * d.agreement(), d.pairs, d.judgedHidden, d.truthHidden, d.judgedVisible, d.truthVisible);
+}
+
 int run(const host::CommandLine &cl)
 {
     const std::string sequence = cl.get("sequence");
@@ -158,6 +191,7 @@ int run(const host::CommandLine &cl)
     if (cl.has("json")) writeFileWith(cl.get("json"), host::writeSummaryJson, evaluation);
     if (cl.has("plot")) plotErrors(cl.get("plot"), evaluation, trackedPath);
     printSummary(evaluation, scale);
+    if (cl.has("occlusion")) printOcclusion(cl, evaluation, truth.skeleton, shapePath);
     return 0;
 }
 
@@ -179,7 +213,11 @@ int eval(int argc, char **argv)
         .option("joints", "score only these comma-separated joints (<joint>_end for an End Site)")
         .option("exclude", "leave out these comma-separated joints")
         .option("frames", "score frames A-B only (inclusive, from 0; also A- and A)")
-        .flag("allow-length-mismatch", "score the common prefix when the frame counts differ");
+        .flag("allow-length-mismatch", "score the common prefix when the frame counts differ")
+        .option("occlusion", "occlusion.json: also score the hidden and the visible joints, and reacquisition")
+        .option("hidden-why", "with --occlusion: the reasons that count as hidden (self,occluder,out-of-frame; default all)")
+        .option("reacquired-mm", "with --occlusion: error a reappearing joint must get back within (default 30)")
+        .option("decisions", "with --occlusion: a track --log file whose observed/completed lists are scored");
     if (!cl.parse(argc, argv)) return cl.helpShown() ? 0 : 2;
     try {
         return run(cl);
