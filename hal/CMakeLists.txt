@@ -7,6 +7,7 @@
 # adds LibcameraSource when libcamera is there, and AnySource.
 add_library(eigentrack_hal_base STATIC
     src/frame_source.cpp
+    src/frame_order.cpp
     src/luma_conversion.cpp
     src/y4m_source.cpp
     src/device_ops.cpp
@@ -66,7 +67,9 @@ function(eigentrack_hal_link_dependents)
     target_link_libraries(eigentrack PRIVATE eigentrack_hal)
   endif()
   if(EIGENTRACK_BUILD_TESTS)
-    file(GLOB hal_tests ${PROJECT_SOURCE_DIR}/tests/hal_*_test.cpp)
+    # tests/fault_*_test.cpp inject faults into the HAL and the firmware
+    # (docs/firmware.md#faults): they get both, and the programs to run.
+    file(GLOB hal_tests ${PROJECT_SOURCE_DIR}/tests/hal_*_test.cpp ${PROJECT_SOURCE_DIR}/tests/fault_*_test.cpp)
     foreach(src ${hal_tests})
       get_filename_component(name ${src} NAME_WE)
       if(TARGET ${name})
@@ -75,6 +78,11 @@ function(eigentrack_hal_link_dependents)
           target_compile_definitions(${name} PRIVATE EIGENTRACK_PATH="$<TARGET_FILE:eigentrack>"
                                                      EIGENTRACK_TEST_EMULATOR="${EIGENTRACK_TEST_EMULATOR}")
           add_dependencies(${name} eigentrack)
+        endif()
+        if(name MATCHES "^fault_" AND TARGET eigentrack_firmware)
+          target_link_libraries(${name} PRIVATE eigentrack_firmware)
+          target_compile_definitions(${name} PRIVATE EIGENTRACKD_PATH="$<TARGET_FILE:eigentrackd>")
+          add_dependencies(${name} eigentrackd)
         endif()
       endif()
     endforeach()

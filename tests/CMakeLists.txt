@@ -24,9 +24,28 @@ target_compile_definitions(eigentrack_testsupport PRIVATE EIGENTRACK_SOURCE_DIR=
 add_library(eigentrack_allocation_counter OBJECT support/allocation_counter.cpp)
 target_include_directories(eigentrack_allocation_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
+# Under a sanitizer (the asan and tsan presets, docs/static-analysis.md) the
+# allocation tests are not built: the sanitizer's runtime replaces malloc,
+# free and operator new to track every block, and the counting functions
+# would replace them again, so that blocks from glibc reach the sanitizer's
+# free (the executable crashes before main). Each is registered as a disabled
+# test instead, which ctest lists as "Not Run (Disabled)". The release and
+# cross suites run them.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*(address|thread|memory)")
+  set(EIGENTRACK_SANITIZED ON)
+else()
+  set(EIGENTRACK_SANITIZED OFF)
+endif()
+
 file(GLOB EIGENTRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${EIGENTRACK_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
+  if(EIGENTRACK_SANITIZED AND name MATCHES "allocation")
+    message(STATUS "${name}: not built under a sanitizer (its counting malloc and the sanitizer's cannot both own the heap)")
+    add_test(NAME ${name}.NotBuiltUnderSanitizer COMMAND ${CMAKE_COMMAND} -E false)
+    set_tests_properties(${name}.NotBuiltUnderSanitizer PROPERTIES DISABLED TRUE)
+    continue()
+  endif()
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE eigentrack_core eigentrack_testsupport GTest::gtest GTest::gtest_main)
   if(TARGET eigentrack_host)
@@ -40,6 +59,13 @@ foreach(src ${EIGENTRACK_TEST_SOURCES})
 endforeach()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/eigen_nomalloc.cmake)
+
+# libFuzzer targets, one per parser (tests/fuzz; the "fuzz" preset and
+# tools/scripts/fuzz.sh build and run them). Clang only.
+option(EIGENTRACK_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(EIGENTRACK_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 # Benchmarks: one Google Benchmark executable per benchmarks/*_bench.cpp.
 # They are not tests (timing never fails a test); run them from the build

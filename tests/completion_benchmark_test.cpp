@@ -184,6 +184,21 @@ TEST_F(CompletionBenchmark, TargetsAreJudgedPerMaskAndGap)
     EXPECT_EQ(csv.str().rfind("mask,gap_s,method,hidden_parameters,hidden_frames,rmse_deg,predicted_rmse_deg,mpjpe_mm", 0), 0u);
 }
 
+TEST_F(CompletionBenchmark, TheBasisDynamicsRowIsTheTemporalFilterWithoutLearningAndHasNoTarget)
+{
+    const std::vector<host::BenchmarkMethod> methods =
+        host::selectBenchmarkMethods(host::defaultBenchmarkMethods(), "temporal,temporal (basis dynamics)");
+    ASSERT_EQ(methods.size(), 2u);
+    EXPECT_TRUE(methods[0].options.learnDynamics);
+    EXPECT_EQ(methods[0].target, host::BenchmarkMethod::Target::Temporal);
+    EXPECT_EQ(methods[1].options.method, CompletionMethod::Temporal);
+    EXPECT_FALSE(methods[1].options.learnDynamics);
+    EXPECT_EQ(methods[1].target, host::BenchmarkMethod::Target::None);
+    // No comma in a label: the CSV does not quote it.
+    for (const auto &method : host::defaultBenchmarkMethods({0.1}))
+        EXPECT_EQ(method.label.find(','), std::string::npos) << method.label;
+}
+
 TEST_F(CompletionBenchmark, UnknownMethodsAndShortClipsAreErrors)
 {
     try {

@@ -240,6 +240,75 @@ TEST(Completion, AdaptiveMovesTheMeanTowardsThePerson)
     EXPECT_NEAR(x[4], f.basis->mean()[4] + 0.75 * 0.2, 1e-6);
 }
 
+TEST(Completion, PaperAndLeastSquaresReportTheVarianceOfTheirError)
+{
+    // Poses drawn from the basis' own distribution: the reported variance is
+    // the expected squared error of a hidden parameter, so over many poses
+    // it matches the measured mean squared error.
+    Fixture f = subspaceFixture(0.01);
+    std::mt19937 rng(5);
+    const PostureMask mask = hideParameters({0, 1, 2, 7});
+    for (CompletionMethod method : {CompletionMethod::Paper, CompletionMethod::LeastSquares}) {
+        auto completer = std::make_unique<PostureCompleter>();
+        CompletionOptions options;
+        options.method = method;
+        ASSERT_TRUE(completer->configure(*f.basis, options));
+        double squares = 0.0, reported = 0.0;
+        const int poses = 4000;
+        for (int n = 0; n < poses; ++n) {
+            const PostureVector truth = test::gaussianSample(f.mean, f.v, f.lambda, rng);
+            PostureVector x = truth;
+            Expected<Completion> result = completer->complete(x, mask, 0.0);
+            ASSERT_TRUE(result) << result.status().message();
+            for (int i : {0, 1, 2, 7}) squares += (x[i] - truth[i]) * (x[i] - truth[i]) / 4.0;
+            reported += result->variance;
+        }
+        EXPECT_NEAR(reported / squares, 1.0, 0.1) << completionMethodName(method);
+    }
+}
+
+TEST(Completion, TemporalLearnsThePersonsOwnCouplingFromFullyObservedFrames)
+{
+    // Training: nine independent slow parameters. The person moves
+    // parameter 4 exactly as parameter 1; once the completer has seen that
+    // on fully observed frames, a hidden parameter 4 follows parameter 1,
+    // which the training's dynamics cannot know.
+    Fixture f;
+    std::mt19937 rng(3);
+    std::normal_distribution<double> normal(0.0, 0.02);
+    auto statistics = std::make_unique<PostureStatistics>();
+    statistics->reset(kM, 30.0);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(kM);
+    for (int t = 0; t < 20000; ++t) {
+        for (int i = 0; i < kM; ++i) x[i] = 0.99 * x[i] + normal(rng);
+        statistics->addFrame(PostureVector(x));
+    }
+    auto basis = test::buildBasis(f.model, *statistics);
+    ASSERT_TRUE(basis);
+    double error[2] = {};
+    for (bool learn : {false, true}) {
+        auto completer = std::make_unique<PostureCompleter>();
+        CompletionOptions options;
+        options.method = CompletionMethod::Temporal;
+        options.learnDynamics = learn;
+        options.dynamicsPriorFrames = 10.0;  // the person's 140 pairs dominate
+        ASSERT_TRUE(completer->configure(*basis, options));
+        std::mt19937 person(8);
+        Eigen::VectorXd y = Eigen::VectorXd::Zero(kM);
+        for (int t = 0; t < 400; ++t) {
+            for (int i = 0; i < kM; ++i) y[i] = 0.99 * y[i] + normal(person);
+            y[4] = y[1];
+            PostureVector seen = y;
+            const bool hidden = t >= 370;
+            PostureMask mask = hidden ? hideParameters({4}) : PostureMask::all(kM);
+            if (hidden) seen[4] = 1e9;
+            ASSERT_TRUE(completer->complete(seen, mask, 1.0 / 30.0));
+            if (hidden) error[learn] += std::fabs(seen[4] - y[4]);
+        }
+    }
+    EXPECT_LT(error[1], 0.3 * error[0]) << "without: " << error[0] << ", learnt: " << error[1];
+}
+
 TEST(Completion, RejectsBadInputWithAClearError)
 {
     Fixture f = subspaceFixture(0.01);
@@ -261,6 +330,9 @@ TEST(Completion, RejectsBadInputWithAClearError)
     EXPECT_STREQ(parseCompletionMethod("kalman").status().message(),
                  "unknown completion method 'kalman' (mean, paper, least-squares, regularised, temporal)");
     EXPECT_EQ(*parseCompletionMethod("least-squares"), CompletionMethod::LeastSquares);
+    options.dynamicsHalfLifeFrames = 0.0;
+    EXPECT_STREQ(completer->configure(*f.basis, options).message(),
+                 "completion: dynamics prior frames and half-life must be positive");
 }
 
 }  // namespace

@@ -266,6 +266,26 @@ TEST_F(BasisFile, FitsOnlyASkeletonWithItsJoints)
     EXPECT_TRUE(basis_->layoutFor(test::threeJointModel().skeleton));
 }
 
+TEST(LinearDynamics, RecoversTheModelFromItsPairMoments)
+{
+    // The moments of x_t − c = A (x_{t−1} − c) + w at stationarity S:
+    // cov(x_{t−1}) = S, cov(x_t, x_{t−1}) = A S, cov(x_t) = A S Aᵀ + Q.
+    std::mt19937 rng(4);
+    const Eigen::MatrixXd r = test::randomRotation(6, rng);
+    const PostureMatrix a = 0.9 * r;
+    const PostureMatrix s = Eigen::VectorXd::LinSpaced(6, 1.0, 0.2).asDiagonal();
+    const PostureMatrix q = Eigen::VectorXd::LinSpaced(6, 0.1, 0.05).asDiagonal();
+    const PostureMatrix cross = a * s;
+    const PostureMatrix now = a * s * a.transpose() + q;
+    PostureMatrix before = s, dynamics, innovation;
+    ASSERT_TRUE(fitLinearDynamics(now, cross, before, 0.0, dynamics, innovation));
+    EXPECT_LT((dynamics - a).cwiseAbs().maxCoeff(), 1e-12);
+    EXPECT_LT((innovation - q).cwiseAbs().maxCoeff(), 1e-12);
+    PostureMatrix singular = PostureMatrix::Zero(6, 6);
+    EXPECT_STREQ(fitLinearDynamics(now, cross, singular, 0.0, dynamics, innovation).message(),
+                 "dynamics: the covariance of the previous frames is singular");
+}
+
 TEST(Crc32, MatchesTheIeeeCheckValue)
 {
     EXPECT_EQ(crc32Update(0, "123456789", 9), 0xCBF43926u);

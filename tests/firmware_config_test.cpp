@@ -72,7 +72,8 @@ TEST(FirmwareConfig, WrongTypesAndRangesAreNamed)
     const std::string rangePath = configFile("cfg-range", "{\"capture\": {\"width\": 1920}}");
     const Status range = loadConfigFile(rangePath.c_str(), *config);
     EXPECT_EQ(range.code(), -ERANGE);
-    EXPECT_EQ(std::string(range.message()), rangePath + ":1:23: 'capture.width' = 1920 is outside 16..640");
+    EXPECT_EQ(std::string(range.message()),
+              rangePath + ":1:23: 'capture.width' = 1920 is outside 16..kMaxImageWidth = 640");
     const std::string intPath = configFile("cfg-int", "{\"output\": {\"vmc_port\": 39539.5}}");
     EXPECT_EQ(std::string(loadConfigFile(intPath.c_str(), *config).message()),
               intPath + ":1:25: 'output.vmc_port' must be an integer");
@@ -147,6 +148,44 @@ TEST(FirmwareConfig, TheInstalledExampleLoads)
     ASSERT_TRUE(status) << status.message();
     EXPECT_TRUE(checkConfig(*config));
     EXPECT_STREQ(config->source, "v4l2:/dev/video0");
+}
+
+// The configuration's share of tests/limits_test.cpp: every string and every
+// capacity-bounded number is refused beyond its capacity, which the message
+// names; at the capacity it is taken whole.
+TEST(FirmwareConfig, LimitsNameTheirCapacity)
+{
+    auto config = std::make_unique<DaemonConfig>();
+    auto expectLimit = [&](const std::string &tag, const std::string &text, const std::string &message) {
+        const std::string path = configFile(tag, text);
+        const Status status = loadConfigFile(path.c_str(), *config);
+        EXPECT_EQ(status.code(), -ERANGE) << text;
+        EXPECT_EQ(std::string(status.message()), path + message);
+    };
+    const std::string longest(kMaxConfigString - 1, 's');
+    ASSERT_TRUE(loadConfigFile(configFile("lim-ok", "{\"source\": \"" + longest + "\"}").c_str(), *config));
+    EXPECT_EQ(std::string(config->source), longest);
+    expectLimit("lim-source", "{\"source\": \"" + longest + "s\"}",
+                ":1:12: 'source' is 256 bytes, more than kMaxConfigString - 1 = 255");
+    expectLimit("lim-host", "{\"output\": {\"vmc_host\": \"" + std::string(kMaxConfigHost, '1') + "\"}}",
+                ":1:25: 'output.vmc_host' is 64 bytes, more than kMaxConfigHost - 1 = 63");
+    expectLimit("lim-method", "{\"model\": {\"completion\": \"" + std::string(kMaxConfigMethod, 'm') + "\"}}",
+                ":1:26: 'model.completion' is 32 bytes, more than kMaxConfigMethod - 1 = 31");
+    expectLimit("lim-preset", "{\"tracker\": {\"preset\": \"" + std::string(kMaxConfigPreset, 'p') + "\"}}",
+                ":1:24: 'tracker.preset' is 16 bytes, more than kMaxConfigPreset - 1 = 15");
+    expectLimit("lim-features", "{\"tracker\": {\"features\": 1537}}",
+                ":1:26: 'tracker.features' = 1537 is outside 0..kMaxFeaturePoints = 1536");
+    expectLimit("lim-levels", "{\"tracker\": {\"levels\": 5}}",
+                ":1:24: 'tracker.levels' = 5 is outside 0..kMaxPyramidLevels = 4");
+    expectLimit("lim-height", "{\"capture\": {\"height\": 481}}",
+                ":1:24: 'capture.height' = 481 is outside 16..kMaxImageHeight = 480");
+    expectLimit("lim-bytes", "{\"source\": \"" + std::string(kMaxJsonBytes, ' ') + "\"}",
+                ": file is larger than kMaxJsonBytes = 65536 bytes");
+
+    const Status set = applyOverride(("tracker.preset=" + std::string(kMaxConfigPreset, 'p')).c_str(), *config);
+    EXPECT_EQ(set.code(), -ERANGE);
+    EXPECT_STREQ(set.message(), "--set tracker.preset=pppppppppppppppp: 'tracker.preset' is 16 bytes, more than "
+                                "kMaxConfigPreset - 1 = 15");
 }
 
 }  // namespace

@@ -2,7 +2,8 @@
 // `eigentrack render`, it writes the BVH that `eigentrack track` writes,
 // frame for frame, and a VMC stream that an independent receiver decodes;
 // SIGTERM leaves a complete BVH; divergence and a missing camera are
-// reported and handled.
+// reported once and handled. The fault injection proper is in
+// tests/fault_daemon_test.cpp and tests/fault_recording_test.cpp.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -229,8 +230,15 @@ TEST_F(FirmwareDaemon, DivergenceResetsToTheLastGoodPoseAndSaysSo)
                          stem);
     ASSERT_EQ(exit, 0) << readText(stem + ".err");
     const std::vector<std::string> log = lines(stem + ".jsonl");
-    EXPECT_EQ(countContaining(log, "\"event\":\"diverged\""), kFrames - 1);
-    EXPECT_EQ(countContaining(log, "\"reason\":\"the brightness residual exploded\""), kFrames - 1);
+    // One fault that never clears: one line, not one per frame. Each
+    // divergence also starts the next frame afresh, so every other frame
+    // is tracked, and diverges: 22 of them.
+    EXPECT_EQ(countContaining(log, "{\"event\":\"fault"), 1);
+    EXPECT_EQ(countContaining(log, "{\"event\":\"fault\",\"fault\":\"diverged\",\"frame\":1,\"message\":\"the "
+                                   "brightness residual exploded: "), 1);
+    EXPECT_EQ(countContaining(log, " grey levels, faults.max_residual_grey is 0.001: tracking starts again from the "
+                                   "last good pose\"}"), 1);
+    EXPECT_EQ(countContaining(log, "\"divergences\":22,"), 1);  // final_stats
     EXPECT_NE(log.back().find("\"frames\":45"), std::string::npos);
     // Every frame restarts from the initial pose: the output stays there.
     const Motion recorded = readBvh(stem + ".bvh");
@@ -238,26 +246,29 @@ TEST_F(FirmwareDaemon, DivergenceResetsToTheLastGoodPoseAndSaysSo)
     for (int c = 0; c < recorded.channels; ++c) EXPECT_EQ(recorded.frames.back()[c], recorded.frames.front()[c]);
 }
 
-TEST_F(FirmwareDaemon, AMissingCameraIsRetriedWithBackoffWhileTheOutputSaysSo)
+TEST_F(FirmwareDaemon, AMissingCameraIsReportedOnceWhileItIsRetried)
 {
+    // The backoff itself (10, 20, 40, 40 ms) is checked against a fake
+    // device in tests/fault_daemon_test.cpp.
     const std::string stem = *dir_ + "/unplugged";
     std::vector<std::string> args = daemon({"faults.reopen_min_ms=10", "faults.reopen_max_ms=40",
                                             "output.json=" + stem + ".jsonl", "output.vmc_port=0"});
     args[2] = "v4l2:/dev/eigentrack-no-such-camera";
     const pid_t pid = spawn(args, stem + ".out", stem + ".err");
-    for (int i = 0; i < 200 && countContaining(lines(stem + ".jsonl"), "source_lost") < 6; ++i)
+    for (int i = 0; i < 200 && countContaining(lines(stem + ".jsonl"), "source_lost") < 1; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // several tries
     kill(pid, SIGTERM);
     ASSERT_EQ(waitExit(pid), 0) << readText(stem + ".err");
-    std::vector<std::string> lost;
-    for (const std::string &l : lines(stem + ".jsonl"))
-        if (l.find("source_lost") != std::string::npos) lost.push_back(l);
-    ASSERT_GE(lost.size(), 6u);
-    EXPECT_EQ(lost[0], "{\"event\":\"source_lost\",\"error\":\"/dev/eigentrack-no-such-camera: open failed: No such file "
-                       "or directory\",\"retry_in_ms\":10}");
-    EXPECT_NE(lost[1].find("\"retry_in_ms\":20}"), std::string::npos) << lost[1];
-    EXPECT_NE(lost[2].find("\"retry_in_ms\":40}"), std::string::npos) << lost[2];
-    EXPECT_NE(lost[5].find("\"retry_in_ms\":40}"), std::string::npos) << lost[5];
+    const std::vector<std::string> log = lines(stem + ".jsonl");
+    EXPECT_EQ(countContaining(log, "{\"event\":\"fault"), 1);
+    EXPECT_EQ(countContaining(log, "{\"event\":\"fault\",\"fault\":\"source_lost\",\"frame\":0,\"message\":\"/dev/"
+                                   "eigentrack-no-such-camera: open failed: No such file or directory; reopening in "
+                                   "10 ms, backing off to every 40 ms\"}"), 1);
+    EXPECT_EQ(log.back(), "{\"event\":\"stop\",\"reason\":\"stopped by a signal\",\"frames\":0}");
+    EXPECT_NE(readText(stem + ".err").find("eigentrackd: fault source_lost at frame 0: /dev/eigentrack-no-such-camera: "
+                                           "open failed: No such file or directory; reopening in 10 ms"),
+              std::string::npos);
 }
 
 TEST_F(FirmwareDaemon, AMissingFileOrBadConfigurationFailsWithOneLine)

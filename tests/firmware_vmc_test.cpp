@@ -150,4 +150,29 @@ TEST_F(FirmwareVmc, ErrorsNameTheirCause)
     EXPECT_EQ(humanoidBoneName(1, "LHipJoint"), nullptr);
 }
 
+// Found by tests/fuzz/vmc_fuzz: a BVH frame with Xposition 1e300 put
+// +infinity into the float32 of /VMC/Ext/Root/Pos. Such a frame is not sent
+// and counts as failed with ERANGE; the next good frame goes out.
+TEST_F(FirmwareVmc, PositionsBeyondAFloatAreNotSent)
+{
+    test::VmcReceiver receiver;
+    auto sender = std::make_unique<VmcSender>();
+    ASSERT_TRUE(sender->open("127.0.0.1", receiver.port(), *skeleton_, 0.01));
+    Pose pose = Pose::rest(*skeleton_);
+    pose.translation[0].x() = 1e300;
+    auto world = std::make_unique<WorldPose>();
+    forwardKinematics(*skeleton_, pose, *world);
+    EXPECT_TRUE(sender->send(*world, 0.0));
+    EXPECT_EQ(sender->lastPacketSize(), 0);
+    EXPECT_EQ(sender->stats().failed, 1);
+    EXPECT_EQ(sender->stats().lastError, ERANGE);
+    EXPECT_EQ(sender->stats().packets, 0);
+
+    forwardKinematics(*skeleton_, Pose::rest(*skeleton_), *world);
+    EXPECT_TRUE(sender->send(*world, 1.0 / 30));
+    EXPECT_GT(sender->lastPacketSize(), 0);
+    EXPECT_EQ(receiver.receiveAll(500).size(), 1u);
+    EXPECT_EQ(sender->stats().packets, 1);
+}
+
 }  // namespace

@@ -4,6 +4,8 @@
 // flagged as corrupt, a gap in the sequence numbers, a short buffer).
 #include "eigentrack/hal/v4l2_source.hpp"
 
+#include "hal_fake_device.hpp"
+
 #include <gtest/gtest.h>
 #include <linux/videodev2.h>
 #include <sys/mman.h>
@@ -16,216 +18,10 @@
 
 using namespace eigentrack;
 using namespace eigentrack::hal;
+using eigentrack::test::Event;
+using eigentrack::test::FakeDevice;
 
 namespace {
-
-// What the device does next, in order. Poll* events act on poll(), the
-// others on VIDIOC_DQBUF (after a poll that reports the device readable).
-enum class Event { Frame, ErrorFrame, ShortFrame, Gap, Eagain, Eintr, Eio, Enodev, PollTimeout, PollEintr };
-
-struct FakeDevice {
-    // Configuration.
-    std::vector<std::uint32_t> formats{V4L2_PIX_FMT_YUYV};
-    int width = 16, height = 8;
-    std::uint32_t padding = 0;  // extra bytes per line
-    std::uint32_t grantBuffers = 4;
-    bool rateControl = true;
-    std::uint32_t gapSize = 3;
-
-    // State.
-    std::deque<Event> script;
-    std::vector<std::vector<std::uint8_t>> memory;
-    std::deque<int> queued;
-    std::uint32_t pixelformat = 0;
-    std::uint32_t sequence = 0;
-    bool streaming = false;
-    bool gone = false;
-    int opens = 0, closes = 0, streamOns = 0, streamOffs = 0, mapped = 0;
-    v4l2_fract timeperframe{1, 25};
-
-    std::uint32_t bytesPerLine() const
-    {
-        const int bpp = (pixelformat == V4L2_PIX_FMT_YUYV || pixelformat == V4L2_PIX_FMT_UYVY) ? 2 : 1;
-        return static_cast<std::uint32_t>(width * bpp) + padding;
-    }
-    std::uint32_t imageBytes() const { return bytesPerLine() * static_cast<std::uint32_t>(height); }
-
-    // Pixel value of luma sample x of row y in frame `sequence`.
-    static std::uint8_t luma(std::uint32_t sequence, int x, int y)
-    {
-        return static_cast<std::uint8_t>(sequence * 16 + y * 4 + x);
-    }
-
-    void fill(int index)
-    {
-        std::vector<std::uint8_t> &m = memory[index];
-        const bool packed = pixelformat == V4L2_PIX_FMT_YUYV || pixelformat == V4L2_PIX_FMT_UYVY;
-        const int first = pixelformat == V4L2_PIX_FMT_UYVY ? 1 : 0;
-        for (int y = 0; y < height; ++y)
-            for (int x = 0; x < width; ++x) {
-                std::uint8_t *row = m.data() + y * bytesPerLine();
-                if (packed) {
-                    row[2 * x + first] = luma(sequence, x, y);
-                    row[2 * x + 1 - first] = 128;
-                } else {
-                    row[x] = luma(sequence, x, y);
-                }
-            }
-    }
-
-    int ioctl(unsigned long request, void *arg)
-    {
-        if (gone) return fail(ENODEV);
-        switch (request) {
-        case VIDIOC_QUERYCAP: {
-            auto *caps = static_cast<v4l2_capability *>(arg);
-            std::snprintf(reinterpret_cast<char *>(caps->card), sizeof(caps->card), "fake camera");
-            caps->capabilities = V4L2_CAP_DEVICE_CAPS | V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
-            caps->device_caps = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING;
-            return 0;
-        }
-        case VIDIOC_ENUM_FMT: {
-            auto *desc = static_cast<v4l2_fmtdesc *>(arg);
-            if (desc->index >= formats.size()) return fail(EINVAL);
-            desc->pixelformat = formats[desc->index];
-            return 0;
-        }
-        case VIDIOC_S_FMT: {
-            auto *f = static_cast<v4l2_format *>(arg);
-            pixelformat = f->fmt.pix.pixelformat;
-            f->fmt.pix.width = static_cast<std::uint32_t>(width);
-            f->fmt.pix.height = static_cast<std::uint32_t>(height);
-            f->fmt.pix.field = V4L2_FIELD_NONE;
-            f->fmt.pix.bytesperline = bytesPerLine();
-            f->fmt.pix.sizeimage = imageBytes();
-            return 0;
-        }
-        case VIDIOC_S_PARM:
-            if (!rateControl) return fail(ENOTTY);
-            timeperframe = static_cast<v4l2_streamparm *>(arg)->parm.capture.timeperframe;
-            return 0;
-        case VIDIOC_G_PARM:
-            static_cast<v4l2_streamparm *>(arg)->parm.capture.timeperframe = timeperframe;
-            return 0;
-        case VIDIOC_REQBUFS: {
-            auto *r = static_cast<v4l2_requestbuffers *>(arg);
-            if (r->count == 0) {
-                memory.clear();
-                return 0;
-            }
-            r->count = grantBuffers;
-            queued.clear();
-            memory.assign(grantBuffers, std::vector<std::uint8_t>(imageBytes()));
-            return 0;
-        }
-        case VIDIOC_QUERYBUF: {
-            auto *b = static_cast<v4l2_buffer *>(arg);
-            b->length = imageBytes();
-            b->m.offset = b->index << 16;
-            return 0;
-        }
-        case VIDIOC_QBUF: {
-            const int index = static_cast<int>(static_cast<v4l2_buffer *>(arg)->index);
-            for (int q : queued)
-                if (q == index) return fail(EINVAL);
-            queued.push_back(index);
-            return 0;
-        }
-        case VIDIOC_STREAMON:
-            ++streamOns;
-            streaming = true;
-            return 0;
-        case VIDIOC_STREAMOFF:
-            ++streamOffs;
-            streaming = false;
-            queued.clear();
-            return 0;
-        case VIDIOC_DQBUF:
-            return dequeue(*static_cast<v4l2_buffer *>(arg));
-        }
-        return fail(ENOTTY);
-    }
-
-    int dequeue(v4l2_buffer &b)
-    {
-        if (script.empty() || queued.empty()) return fail(EAGAIN);
-        const Event e = script.front();
-        switch (e) {
-        case Event::Eagain: script.pop_front(); return fail(EAGAIN);
-        case Event::Eintr: script.pop_front(); return fail(EINTR);
-        case Event::Eio: script.pop_front(); return fail(EIO);
-        case Event::Enodev: gone = true; return fail(ENODEV);
-        default: break;
-        }
-        script.pop_front();
-        if (e == Event::Gap) sequence += gapSize;
-        const int index = queued.front();
-        queued.pop_front();
-        fill(index);
-        b.index = static_cast<std::uint32_t>(index);
-        b.sequence = sequence++;
-        b.bytesused = e == Event::ShortFrame ? imageBytes() / 2 : imageBytes();
-        b.flags = V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | (e == Event::ErrorFrame ? V4L2_BUF_FLAG_ERROR : 0);
-        b.timestamp.tv_sec = 100;
-        b.timestamp.tv_usec = static_cast<long>(b.sequence) * 1000;
-        return 0;
-    }
-
-    int poll(int)
-    {
-        if (gone) return 1;  // POLLERR on a real device; DQBUF says ENODEV
-        if (script.empty()) return 0;
-        if (script.front() == Event::PollTimeout) {
-            script.pop_front();
-            return 0;
-        }
-        if (script.front() == Event::PollEintr) {
-            script.pop_front();
-            return fail(EINTR);
-        }
-        return 1;
-    }
-
-    static int fail(int error)
-    {
-        errno = error;
-        return -1;
-    }
-
-    DeviceOps ops()
-    {
-        DeviceOps o;
-        o.context = this;
-        o.open = [](void *c, const char *, int) {
-            auto *d = static_cast<FakeDevice *>(c);
-            if (d->gone) return fail(ENOENT);
-            ++d->opens;
-            return 42;
-        };
-        o.close = [](void *c, int) {
-            ++static_cast<FakeDevice *>(c)->closes;
-            return 0;
-        };
-        o.ioctl = [](void *c, int, unsigned long request, void *arg) {
-            return static_cast<FakeDevice *>(c)->ioctl(request, arg);
-        };
-        o.poll = [](void *c, pollfd *fds, nfds_t, int timeoutMs) {
-            const int r = static_cast<FakeDevice *>(c)->poll(timeoutMs);
-            if (r > 0) fds[0].revents = POLLIN;
-            return r;
-        };
-        o.mmap = [](void *c, std::size_t, int, int, int, off_t offset) -> void * {
-            auto *d = static_cast<FakeDevice *>(c);
-            ++d->mapped;
-            return d->memory[static_cast<std::size_t>(offset >> 16)].data();
-        };
-        o.munmap = [](void *c, void *, std::size_t) {
-            --static_cast<FakeDevice *>(c)->mapped;
-            return 0;
-        };
-        return o;
-    }
-};
 
 SourceSettings settings(int w = 16, int h = 8, double fps = 30)
 {
@@ -416,11 +212,16 @@ TEST_F(HalV4l2Source, ARepeatedOrOlderSequenceNumberIsNoDrop)
     EXPECT_EQ(source->stats().dropped, 0);
 }
 
-TEST_F(HalV4l2Source, AnErrorFlaggedBufferIsSkippedCountedAndRequeued)
+TEST_F(HalV4l2Source, AnErrorFlaggedBufferIsReportedCountedAndRequeued)
 {
     device.formats = {V4L2_PIX_FMT_GREY};
     openAndStart();
     device.script = {Event::ErrorFrame, Event::Frame};
+    Expected<Frame> corrupt = source->waitFrame(100);
+    EXPECT_TRUE(isCorruptFrame(corrupt.status())) << corrupt.status().message();
+    EXPECT_STREQ(corrupt.status().message(), "/dev/video7 (fake camera): VIDIOC_DQBUF: frame 0 (buffer 0) is flagged "
+                                             "as corrupt (V4L2_BUF_FLAG_ERROR): skipped");
+    EXPECT_EQ(device.queued.size(), 4u);  // back at once
     Expected<Frame> frame = source->waitFrame(100);
     ASSERT_TRUE(frame.isOk());
     EXPECT_EQ(frame->sequence, 1u);
@@ -429,14 +230,58 @@ TEST_F(HalV4l2Source, AnErrorFlaggedBufferIsSkippedCountedAndRequeued)
     EXPECT_EQ(device.queued.size(), 3u);  // the corrupt one went back, the good one is held
 }
 
-TEST_F(HalV4l2Source, AShortBufferIsSkippedAsCorrupt)
+TEST_F(HalV4l2Source, AShortBufferIsRejectedNamingTheSizes)
 {
     openAndStart();
     device.script = {Event::ShortFrame, Event::Frame};
+    Expected<Frame> corrupt = source->waitFrame(100);
+    EXPECT_TRUE(isCorruptFrame(corrupt.status()));
+    EXPECT_STREQ(corrupt.status().message(), "/dev/video7 (fake camera): VIDIOC_DQBUF: frame 0 (buffer 0) holds 128 "
+                                             "bytes, a 16 x 8 YUYV frame needs 256: skipped");
     Expected<Frame> frame = source->waitFrame(100);
     ASSERT_TRUE(frame.isOk());
     EXPECT_EQ(frame->sequence, 1u);
     EXPECT_EQ(source->stats().errorFrames, 1);
+    EXPECT_EQ(source->stats().frames, 1);
+}
+
+TEST_F(HalV4l2Source, ACorruptFrameMetWhileSkippingIsHandedOver)
+{
+    device.formats = {V4L2_PIX_FMT_GREY};
+    openAndStart();
+    device.script = {Event::Frame, Event::ShortFrame, Event::Frame};
+    long long skipped = 0;
+    Status corrupt;
+    Expected<Frame> newest = waitNewestFrame(*source, 100, skipped, &corrupt);
+    ASSERT_TRUE(newest.isOk());
+    EXPECT_EQ(newest->sequence, 0u);  // the search ends at the corrupt one
+    EXPECT_EQ(skipped, 0);
+    EXPECT_TRUE(isCorruptFrame(corrupt)) << corrupt.message();
+    EXPECT_STREQ(corrupt.message(), "/dev/video7 (fake camera): VIDIOC_DQBUF: frame 1 (buffer 1) holds 64 bytes, a "
+                                    "16 x 8 GREY frame needs 128: skipped");
+    ASSERT_TRUE(source->release(*newest));
+    Expected<Frame> next = waitNewestFrame(*source, 100, skipped, &corrupt);
+    ASSERT_TRUE(next.isOk());
+    EXPECT_EQ(next->sequence, 2u);
+}
+
+TEST_F(HalV4l2Source, DuplicateAndBackwardsFramesPassThroughWithoutCountingDrops)
+{
+    // The source delivers what the device gives; judging the order is the
+    // consumer's (FrameOrderCheck, tests/hal_frame_order_test.cpp).
+    openAndStart();
+    device.script = {Event::Frame, Event::Frame, Event::Duplicate, Event::Backwards, Event::Frame};
+    const std::uint32_t expectedSequence[] = {0, 1, 1, 0, 2};
+    const std::int64_t expectedNs[] = {100000000000LL, 100001000000LL, 100001000000LL, 99967667000LL, 100002000000LL};
+    for (int i = 0; i < 5; ++i) {
+        Expected<Frame> frame = source->waitFrame(100);
+        ASSERT_TRUE(frame.isOk()) << i;
+        EXPECT_EQ(frame->sequence, expectedSequence[i]) << i;
+        EXPECT_EQ(frame->timestampNs, expectedNs[i]) << i;
+        ASSERT_TRUE(source->release(*frame));
+    }
+    EXPECT_EQ(source->stats().dropped, 0);
+    EXPECT_EQ(source->stats().frames, 5);
 }
 
 TEST_F(HalV4l2Source, EagainAndEintrAreRetriedAndCounted)

@@ -100,13 +100,33 @@ TEST(TrackerDecisions, ComparesTheLogWithTheTruthJointByJoint)
     }
     const TrackerDecisions decisions = loadTrackerDecisions(writeFile(dir + "/track.jsonl", log), c.skeleton);
     ASSERT_EQ(decisions.observed.size(), 7u);
-    const DecisionAgreement d = compareDecisions(decisions, c.occlusion, shape, OcclusionScoreOptions{});
+    const DecisionAgreement d = compareDecisions(decisions, c.occlusion, c.skeleton, shape, OcclusionScoreOptions{});
     EXPECT_EQ(d.pairs, 6);  // frames 1-6, the Knee only
     EXPECT_EQ(d.truthHidden, 2);
     EXPECT_EQ(d.judgedHidden, 1);   // frame 3
     EXPECT_EQ(d.truthVisible, 4);
     EXPECT_EQ(d.judgedVisible, 3);  // frame 4 was judged hidden too late
     EXPECT_EQ(d.agreeing, 4);
+}
+
+TEST(TrackerDecisions, AJointCountsAsHiddenOnlyWhenNothingBelowItShows)
+{
+    Case c;
+    BodyShape shape;
+    shape.count = 2;
+    shape.capsules[0].joint = 0;
+    shape.capsules[1].joint = 1;
+    c.occlusion.frames[2].push_back({0, "occluder", 0.1});  // Hips and Knee both hidden in frame 2
+    c.occlusion.frames[4].push_back({0, "occluder", 0.1});  // Hips hidden, Knee showing in frame 4
+    std::string log;
+    for (int f = 0; f < 7; ++f)
+        log += std::string("{\"observed\":[],\"completed\":[\"Hips\"]}\n");
+    const TrackerDecisions decisions =
+        loadTrackerDecisions(writeFile(makeTempDir("occlusion_score") + "/hips.jsonl", log), c.skeleton);
+    const DecisionAgreement d = compareDecisions(decisions, c.occlusion, c.skeleton, shape, OcclusionScoreOptions{});
+    EXPECT_EQ(d.pairs, 6);
+    EXPECT_EQ(d.truthHidden, 1);  // frame 2 only: in frame 4 the Knee shows
+    EXPECT_EQ(d.judgedHidden, 1);
 }
 
 TEST(TrackerDecisions, ALineWithoutTheListsNamesTheFileAndLine)

@@ -104,11 +104,12 @@ TEST_F(PostureTrackerTest, EverySegmentCoveredGivesAFiniteCompletedPose)
             ASSERT_TRUE(loop->posture.pose().rotation[j].coeffs().allFinite()) << "frame " << i << " joint " << j;
         }
     }
-    // Covered segments are judged hidden and their joints completed, with
-    // a posterior variance. Measured: 5 of the 22 posture joints at most
-    // (the limbs; the torso is dragged onto the panel and keeps agreeing
-    // with its texture there: docs/tracker.md, "Known problems").
-    EXPECT_GE(maxCompleted, 4);
+    // Covered segments are judged hidden and the joints of a part hidden as
+    // a whole are completed, with a posterior variance. Measured: 2 of the
+    // 22 posture joints at most (the ends of limbs; the torso is dragged
+    // onto the panel and keeps agreeing with its texture there, so the
+    // chains above stay observed: docs/tracker.md, "Known problems").
+    EXPECT_GE(maxCompleted, 2);
     EXPECT_GT(out.completion.hidden, 0);
     EXPECT_GT(out.completion.variance, 0.0);
 }

@@ -104,18 +104,32 @@ public:
 
     Status error(std::size_t at, const char *format, ...) __attribute__((format(printf, 3, 4)))
     {
-        char detail[kMaxStatusMessage];
         va_list args;
         va_start(args, format);
-        std::vsnprintf(detail, sizeof detail, format, args);
+        Status status = errorv(EINVAL, at, format, args);
         va_end(args);
-        return Status::error(EINVAL, "%s: byte %zu: %s", name_, at, detail);
+        return status;
+    }
+    // A count beyond a compile-time capacity, which the message names.
+    Status beyondCapacity(std::size_t at, const char *format, ...) __attribute__((format(printf, 3, 4)))
+    {
+        va_list args;
+        va_start(args, format);
+        Status status = errorv(ERANGE, at, format, args);
+        va_end(args);
+        return status;
     }
 
     bool readFailed() const { return readErrno_ != 0; }
     int readErrno() const { return readErrno_; }
 
 private:
+    Status errorv(int code, std::size_t at, const char *format, va_list args)
+    {
+        char detail[kMaxStatusMessage];
+        std::vsnprintf(detail, sizeof detail, format, args);
+        return Status::error(code, "%s: byte %zu: %s", name_, at, detail);
+    }
     bool refill()
     {
         for (;;) {
@@ -232,7 +246,10 @@ private:
             return in.error(16, "scalar type %" PRIu32 " (4 = float32 or 8 = float64)", scalarType);
         const auto scalar = static_cast<BasisScalar>(scalarType);
         ET_TRY(in.u32(m, "m"));
-        if (m == 0 || m > static_cast<std::uint32_t>(kMaxPostureParams) || m % 3 != 0)
+        if (m > static_cast<std::uint32_t>(kMaxPostureParams))
+            return in.beyondCapacity(20, "m = %" PRIu32 " (a multiple of 3, at most kMaxPostureParams = %d)", m,
+                                     kMaxPostureParams);
+        if (m == 0 || m % 3 != 0)
             return in.error(20, "m = %" PRIu32 " (a multiple of 3, at most kMaxPostureParams = %d)", m,
                             kMaxPostureParams);
         ET_TRY(in.u32(l, "l"));
@@ -247,8 +264,10 @@ private:
             const std::size_t at = in.offset();
             std::uint8_t length = 0, dof = 0;
             ET_TRY(in.u8(length, "a joint name"));
-            if (length == 0 || length >= kMaxJointNameLength)
-                return in.error(at, "joint %" PRIu32 ": name of %u bytes (1..%d)", i, length, kMaxJointNameLength - 1);
+            if (length >= kMaxJointNameLength)
+                return in.beyondCapacity(at, "joint %" PRIu32 ": name of %u bytes (at most kMaxJointNameLength - 1 = %d)",
+                                         i, length, kMaxJointNameLength - 1);
+            if (length == 0) return in.error(at, "joint %" PRIu32 ": empty name", i);
             ET_TRY(in.read(out.jointNames_[i], length, "a joint name"));
             for (int k = 0; k < length; ++k) {
                 const unsigned char c = static_cast<unsigned char>(out.jointNames_[i][k]);
@@ -286,8 +305,8 @@ private:
         const std::size_t textAt = in.offset();
         ET_TRY(in.u32(textLength, "the provenance length"));
         if (textLength >= static_cast<std::uint32_t>(kMaxBasisProvenance))
-            return in.error(textAt, "provenance of %" PRIu32 " bytes (kMaxBasisProvenance = %d)", textLength,
-                            kMaxBasisProvenance);
+            return in.beyondCapacity(textAt, "provenance of %" PRIu32 " bytes (at most kMaxBasisProvenance - 1 = %d)",
+                                     textLength, kMaxBasisProvenance - 1);
         ET_TRY(in.read(out.provenance_.text, textLength, "the provenance"));
         out.provenance_.text[textLength] = '\0';
 

@@ -610,6 +610,7 @@ namespace {
 // The shortest text that reads back as the same double ("-0" written as "0").
 int formatNumber(double value, char (&text)[32])
 {
+    // cppcheck-suppress duplicateConditionalAssign ; not redundant: turns -0 into +0
     if (value == 0.0) value = 0.0;
     const std::to_chars_result result = std::to_chars(text, text + sizeof(text) - 1, value);
     *result.ptr = '\0';

@@ -111,19 +111,31 @@ Status EigenBasis::build(const PostureStatistics &statistics, const Skeleton &sk
     const PairAccumulator &pairs = statistics.pairs();
     if (pairs.weight() >= 2.0) {
         const double n = pairs.weight();
+        const PostureMatrix now = pairs.scatterNow() / n;
         const PostureMatrix cross = pairs.scatterCross() / n;  // cov(x_t, x_{t-1})
         PostureMatrix before = pairs.scatterBefore() / n;
         const double ridge = options.dynamicsRidge * before.diagonal().mean();
-        before.diagonal().array() += ridge > 0.0 ? ridge : 1e-12;
-        Eigen::LDLT<PostureMatrix> factor(before);
-        // A = cross · before⁻¹  ⇔  before · Aᵀ = crossᵀ (before is symmetric).
-        out.dynamics_ = factor.solve(cross.transpose()).transpose();
-        const PostureMatrix innovation = pairs.scatterNow() / n - cross * out.dynamics_.transpose() -
-                                         out.dynamics_ * cross.transpose() +
-                                         out.dynamics_ * before * out.dynamics_.transpose();
-        out.innovation_ = 0.5 * (innovation + innovation.transpose());
+        ET_TRY(fitLinearDynamics(now, cross, before, ridge > 0.0 ? ridge : 1e-12, out.dynamics_, out.innovation_));
     }
     return out.validate("trained basis");
+}
+
+Status fitLinearDynamics(const PostureMatrix &now, const PostureMatrix &cross, PostureMatrix &before, double ridge,
+                         PostureMatrix &dynamics, PostureMatrix &innovation)
+{
+    before.diagonal().array() += ridge;
+    Eigen::LDLT<PostureMatrix> factor(before);
+    if (factor.info() != Eigen::Success || !(factor.vectorD().minCoeff() > 0.0))
+        return Status::error(EDOM, "dynamics: the covariance of the previous frames is singular");
+    // A = cross · before⁻¹  ⇔  before · Aᵀ = crossᵀ (before is symmetric).
+    dynamics.noalias() = factor.solve(cross.transpose()).transpose();
+    // Q = now − C·Aᵀ − A·Cᵀ + A·B·Aᵀ, which with A·B = C is now − A·Cᵀ.
+    innovation = now;
+    innovation.noalias() -= dynamics * cross.transpose();
+    // Keep Q symmetric against rounding (computed into `before`, no longer needed).
+    before = 0.5 * (innovation + innovation.transpose());
+    innovation = before;
+    return Status::ok();
 }
 
 Status EigenBasis::fromTables(const BasisTables &t, EigenBasis &out)

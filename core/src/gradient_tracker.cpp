@@ -856,23 +856,25 @@ void GradientTracker::assessSegments(TrackResult &result)
         result.capsuleObserved[c] = capsuleObserved_[c];
         result.capsuleCovered[c] = share;
     }
-    // Joints: observed when every capsule that moves with them is; a joint
-    // without capsules follows its children (children come after parents).
-    bool hasCapsule[kMaxJoints] = {};
-    for (int j = 0; j < skeleton_.jointCount(); ++j) jointObserved_[j] = true;
+    // Joints: a joint's rotation shows through every capsule at or below
+    // it, so it is observed while any of them is. Only a part that is gone
+    // as a whole (a leg behind a panel, an arm out of the frame) is left to
+    // the completion; a chest covered by an arm in front of it is still
+    // placed by the head and the arms. Joints with no capsule at or below
+    // them are not judged (observed). Children come after their parents.
+    bool judged[kMaxJoints] = {}, seen[kMaxJoints] = {};
     for (int c = 0; c < shape_.count; ++c) {
         const int j = shape_.capsules[c].joint;
         if (j < 0 || j >= skeleton_.jointCount()) continue;
-        jointObserved_[j] = (hasCapsule[j] ? jointObserved_[j] : true) && capsuleObserved_[c];
-        hasCapsule[j] = true;
+        judged[j] = true;
+        seen[j] = seen[j] || capsuleObserved_[c];
     }
-    bool childSeen[kMaxJoints] = {}, anyChild[kMaxJoints] = {};
     for (int j = skeleton_.jointCount() - 1; j >= 0; --j) {
-        if (!hasCapsule[j] && anyChild[j]) jointObserved_[j] = childSeen[j];
+        jointObserved_[j] = !judged[j] || seen[j];
         const int parent = skeleton_.joint(j).parent;
-        if (parent >= 0) {
-            childSeen[parent] = anyChild[parent] ? (childSeen[parent] && jointObserved_[j]) : jointObserved_[j];
-            anyChild[parent] = true;
+        if (parent >= 0 && judged[j]) {
+            judged[parent] = true;
+            seen[parent] = seen[parent] || seen[j];
         }
     }
     for (int j = 0; j < skeleton_.jointCount(); ++j) result.jointObserved[j] = jointObserved_[j];

@@ -62,6 +62,28 @@ int encodeUtf8(long cp, char *out)
     return 4;
 }
 
+// Bytes of the well-formed UTF-8 sequence (RFC 3629: no overlong forms, no
+// surrogates, nothing past U+10FFFF) that starts at the non-ASCII byte p,
+// or 0. p is NUL-terminated, so the look-ahead stops at its end.
+int wellFormedUtf8Length(const char *p)
+{
+    const auto *b = reinterpret_cast<const unsigned char *>(p);
+    int length = 0;
+    unsigned low = 0x80, high = 0xBF;  // the range of the second byte
+    if (b[0] >= 0xC2 && b[0] <= 0xDF) length = 2;
+    else if (b[0] == 0xE0) length = 3, low = 0xA0;
+    else if (b[0] == 0xED) length = 3, high = 0x9F;
+    else if (b[0] >= 0xE1 && b[0] <= 0xEF) length = 3;
+    else if (b[0] == 0xF0) length = 4, low = 0x90;
+    else if (b[0] == 0xF4) length = 4, high = 0x8F;
+    else if (b[0] >= 0xF1 && b[0] <= 0xF3) length = 4;
+    else return 0;
+    if (b[1] < low || b[1] > high) return 0;
+    for (int k = 2; k < length; ++k)
+        if (b[k] < 0x80 || b[k] > 0xBF) return 0;
+    return length;
+}
+
 // Yields the decoded bytes of a string whose escapes the parser has already
 // validated, so that comparisons need no buffer.
 class StringDecoder {
@@ -266,6 +288,13 @@ private:
             const unsigned char c = static_cast<unsigned char>(text_[p]);
             if (c == '"') break;
             if (c < 0x20) return errorAt(p, EINVAL, "unescaped control character 0x%02X in string", c);
+            if (c >= 0x80) {
+                const int n = wellFormedUtf8Length(text_ + p);
+                if (n == 0) return errorAt(p, EINVAL, "byte 0x%02X in string is not valid UTF-8", c);
+                decoded += n;
+                p += n;
+                continue;
+            }
             if (c != '\\') {
                 ++decoded;
                 ++p;
@@ -750,8 +779,13 @@ void JsonWriter::quoted(const char *text)
                 char escaped[8];
                 std::snprintf(escaped, sizeof(escaped), "\\u%04X", c);
                 append(escaped, 6);
-            } else {
+            } else if (c < 0x80) {
                 append(p, 1);
+            } else if (const int n = wellFormedUtf8Length(p)) {
+                append(p, static_cast<std::size_t>(n));
+                p += n - 1;
+            } else {
+                append("\\uFFFD", 6);
             }
         }
     }

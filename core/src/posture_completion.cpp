@@ -67,12 +67,12 @@ Status PostureCompleter::configure(const EigenBasis &basis, const CompletionOpti
         return Status::error(EINVAL, "completion: mean reversion %g is not in [0, 1]", options.meanReversion);
     if (options.adaptive && !(options.adaptivePriorFrames > 0.0 && options.adaptiveHalfLifeFrames > 0.0))
         return Status::error(EINVAL, "completion: adaptive prior frames and half-life must be positive");
+    if (options.learnDynamics && !(options.dynamicsPriorFrames > 0.0 && options.dynamicsHalfLifeFrames > 0.0))
+        return Status::error(EINVAL, "completion: dynamics prior frames and half-life must be positive");
     basis_ = &basis;
     options_ = options;
     size_ = basis.size();
     kept_ = options.components > 0 ? options.components : basis.kept();
-    dynamics_ = options.meanReversion * basis.dynamics();
-    dynamics_.diagonal().array() += 1.0 - options.meanReversion;
     reset();
     return Status::ok();
 }
@@ -80,8 +80,10 @@ Status PostureCompleter::configure(const EigenBasis &basis, const CompletionOpti
 void PostureCompleter::reset()
 {
     haveState_ = false;
+    havePreviousFull_ = false;
     if (!basis_) return;
     personal_.reset(size_);
+    personalPairs_.reset(size_);
     mean_ = basis_->mean();
     basis_->covariance(covariance_);
     refreshModel();
@@ -110,15 +112,80 @@ void PostureCompleter::refreshModel()
         covariance_ *= 1.0 - s;
         covariance_.diagonal() += s * scratchW_;
     }
+    refreshDynamics();
     framesSinceRefresh_ = 0;
+}
+
+void PostureCompleter::refreshDynamics()
+{
+    dynamics_ = basis_->dynamics();
+    innovation_ = basis_->innovation();
+    dynamicsCentre_ = mean_;
+    if (options_.learnDynamics && personalPairs_.weight() > 0.0) {
+        // The training pairs as the basis' model has them around its mean c
+        // (cov(x_{t−1}) = S, cov(x_t, x_{t−1}) = A·S, cov(x_t) = A·S·Aᵀ + Q),
+        // counting as dynamicsPriorFrames pairs, merged with the person's
+        // (Chan's formula) and refitted: the person's own coupling between
+        // parts, which the training styles predict poorly.
+        const double w0 = options_.dynamicsPriorFrames;
+        const double w1 = personalPairs_.weight();
+        const double total = w0 + w1;
+        const double product = w0 * w1 / total;
+        PostureMatrix &s = scratchD_;
+        PostureMatrix &before = scratchA_;
+        PostureMatrix &cross = scratchB_;
+        PostureMatrix &now = scratchC_;
+        basis_->covariance(s);
+        cross.noalias() = basis_->dynamics() * s;
+        now.noalias() = cross * basis_->dynamics().transpose();
+        now += basis_->innovation();
+        PostureVector &shiftNow = scratchV_;
+        PostureVector &shiftBefore = scratchW_;
+        shiftNow = personalPairs_.meanNow() - basis_->mean();
+        shiftBefore = personalPairs_.meanBefore() - basis_->mean();
+        before = w0 * s + personalPairs_.scatterBefore();
+        before.noalias() += product * shiftBefore * shiftBefore.transpose();
+        cross = w0 * cross + personalPairs_.scatterCross();
+        cross.noalias() += product * shiftNow * shiftBefore.transpose();
+        now = w0 * now + personalPairs_.scatterNow();
+        now.noalias() += product * shiftNow * shiftNow.transpose();
+        before /= total;
+        cross /= total;
+        now /= total;
+        const double ridge = BasisOptions{}.dynamicsRidge * before.diagonal().mean();
+        if (fitLinearDynamics(now, cross, before, ridge > 0.0 ? ridge : 1e-12, dynamics_, innovation_)) {
+            dynamicsCentre_ = basis_->mean() + (w1 / total) * shiftNow;
+        } else {
+            dynamics_ = basis_->dynamics();
+            innovation_ = basis_->innovation();
+        }
+    }
+    scratchA_ = options_.meanReversion * dynamics_;
+    dynamics_ = scratchA_;
+    dynamics_.diagonal().array() += 1.0 - options_.meanReversion;
+    pairsSinceRefresh_ = 0;
 }
 
 void PostureCompleter::adapt(const PostureVector &x, const PostureMask &mask)
 {
-    if (!options_.adaptive || mask.observedCount(size_) != size_) return;
-    personal_.decay(std::pow(0.5, 1.0 / options_.adaptiveHalfLifeFrames));
-    personal_.add(x);
-    ++framesSinceRefresh_;
+    if (mask.observedCount(size_) != size_) {
+        havePreviousFull_ = false;
+        return;
+    }
+    if (options_.adaptive) {
+        personal_.decay(std::pow(0.5, 1.0 / options_.adaptiveHalfLifeFrames));
+        personal_.add(x);
+        ++framesSinceRefresh_;
+    }
+    if (options_.learnDynamics && options_.method == CompletionMethod::Temporal) {
+        if (havePreviousFull_) {
+            personalPairs_.decay(std::pow(0.5, 1.0 / options_.dynamicsHalfLifeFrames));
+            personalPairs_.add(x, previousFull_);
+            ++pairsSinceRefresh_;
+        }
+        previousFull_ = x;
+        havePreviousFull_ = true;
+    }
 }
 
 Expected<Completion> PostureCompleter::complete(PostureVector &x, const PostureMask &mask, double dt)
@@ -134,6 +201,7 @@ Expected<Completion> PostureCompleter::complete(PostureVector &x, const PostureM
     // Refitting the blended model costs m×m products; once every 30 adapted
     // frames is often enough for statistics that change this slowly.
     if (framesSinceRefresh_ >= 30) refreshModel();
+    else if (pairsSinceRefresh_ >= 30) refreshDynamics();
 
     Completion result;
     switch (options_.method) {
@@ -204,34 +272,49 @@ Status PostureCompleter::completeSubspace(PostureVector &x, const PostureMask &m
             eo.row(r) = e.row(selected[r]).head(l);
             d[r] = x[selected[r]] - c[selected[r]];
         }
+        // The solve as a matrix, a = M·d, so that its error can be predicted.
+        PostureMatrix &solver = scratchD_;
         if (square) {
             Eigen::ColPivHouseholderQR<PostureMatrix> qr(eo);
-            a = qr.solve(d);
+            solver = qr.solve(PostureMatrix::Identity(rows, rows));
         } else {
             PostureMatrix &g = scratchC_;
             g.noalias() = eo.transpose() * eo;
             g.diagonal().array() += kJitter;
             Eigen::LDLT<PostureMatrix> ldlt(g);
-            PostureVector rhs = eo.transpose() * d;
-            a = ldlt.solve(rhs);
+            solver = ldlt.solve(eo.transpose());
         }
+        a.noalias() = solver * d;
         if (!a.allFinite()) return Status::error(EDOM, "completion: the %s solve is singular", square ? "paper" : "least-squares");
+        for (int r = 0; r < h; ++r) {
+            const int i = indexHidden_[r];
+            x[i] = c[i] + e.row(i).head(l).dot(a);
+        }
+        // Confidence: the estimate is linear, x̂_h − c_h = W·(x_sel − c_sel)
+        // with W = E_h·M, so under the training distribution its error has
+        // the variance S_ii − 2·w_i·S_sel,i + w_i·S_sel,sel·w_iᵀ for each
+        // hidden i. (The probabilistic-PCA residual σ²(l) this replaces
+        // ignored how the solve amplifies what the l components leave out,
+        // and predicted a tenth of the measured error.)
+        PostureMatrix &sss = scratchA_;
+        sss.resize(rows, rows);
+        for (int q = 0; q < rows; ++q)
+            for (int r = 0; r < rows; ++r) sss(r, q) = covariance_(selected[r], selected[q]);
+        PostureVector &w = scratchW_;  // d is spent
+        double variance = 0.0;
+        for (int r = 0; r < h; ++r) {
+            const int i = indexHidden_[r];
+            w.noalias() = solver.transpose() * e.row(i).head(l).transpose();
+            double cross = 0.0;
+            for (int q = 0; q < rows; ++q) cross += w[q] * covariance_(selected[q], i);
+            const double v = covariance_(i, i) - 2.0 * cross + w.dot(sss * w);
+            variance += v > 0.0 ? v : 0.0;
+        }
+        result.variance = variance / h;
+        return Status::ok();
     }
-    // Confidence: the probabilistic-PCA residual variance of the l-component
-    // model, which the coefficients cannot explain.
-    const double sigma2 = basis_->residualVariance(l);
-    for (int r = 0; r < h; ++r) {
-        const int i = indexHidden_[r];
-        x[i] = c[i] + e.row(i).head(l).dot(a);
-    }
-    double variance = 0.0;
-    for (int r = 0; r < h; ++r) {
-        const int i = indexHidden_[r];
-        double explained = 0.0;
-        for (int j = 0; j < l; ++j) explained += e(i, j) * e(i, j) * basis_->eigenvalues()[j];
-        variance += sigma2 + (k == 0 ? explained : 0.0);
-    }
-    result.variance = variance / h;
+    // Nothing observed (k = 0, so l = 0): the mean, with the prior variance.
+    completeMean(x, mask, result);
     return Status::ok();
 }
 
@@ -292,11 +375,11 @@ Status PostureCompleter::completeTemporal(PostureVector &x, const PostureMask &m
                                  "1/%g s (train the basis at this rate)",
                                  dt, basis_->frameRate());
         for (long step = 0; step < n; ++step) {
-            scratchV_ = state_ - mean_;
-            state_.noalias() = mean_ + a * scratchV_;
+            scratchV_ = state_ - dynamicsCentre_;
+            state_.noalias() = dynamicsCentre_ + a * scratchV_;
             scratchA_.noalias() = a * stateCovariance_;
             stateCovariance_.noalias() = scratchA_ * a.transpose();
-            stateCovariance_ += basis_->innovation();
+            stateCovariance_ += innovation_;
         }
     }
 

@@ -115,6 +115,14 @@ Status PairAccumulator::merge(const PairAccumulator &other)
     return Status::ok();
 }
 
+void PairAccumulator::decay(double factor)
+{
+    weight_ *= factor;
+    scatterNow_ *= factor;
+    scatterCross_ *= factor;
+    scatterBefore_ *= factor;
+}
+
 Status PairAccumulator::assign(double weight, const PostureVector &meanNow, const PostureVector &meanBefore,
                                const PostureMatrix &scatterNow, const PostureMatrix &scatterCross,
                                const PostureMatrix &scatterBefore)

@@ -17,8 +17,6 @@ constexpr char kMagic[] = "YUV4MPEG2";
 constexpr int kMagicLength = 9;
 constexpr char kFrameMarker[] = "FRAME";
 constexpr int kFrameMarkerLength = 5;
-// Longest tag we interpret (W, H, F, I, C); A and X tags are skipped unread.
-constexpr int kMaxTagLength = 64;
 
 void copyName(char *dst, std::size_t capacity, const char *name)
 {
@@ -47,6 +45,16 @@ bool parseRatio(const char *text, int length, int &num, int &den)
     if (colon == nullptr) return false;
     const int numLength = static_cast<int>(colon - text);
     return parseCount(text, numLength, num) && parseCount(colon + 1, length - numLength - 1, den);
+}
+
+// A decimal number too long for parseCount, after its leading zeros.
+bool isHugeCount(const char *text, int length)
+{
+    int start = 0;
+    while (start < length && text[start] == '0') ++start;
+    for (int i = start; i < length; ++i)
+        if (text[i] < '0' || text[i] > '9') return false;
+    return length - start > 9;
 }
 
 bool tagIs(const char *tag, int length, const char *expected)
@@ -133,7 +141,7 @@ Status Y4mReader::parseHeader()
             return Status::error(EINVAL, "%s: not a YUV4MPEG2 stream: byte %d is 0x%02x, expected '%c'", name_, i,
                                  c, kMagic[i]);
     }
-    char tag[kMaxTagLength];
+    char tag[kMaxY4mTagLength];
     int length = 0;
     std::int64_t tagStart = pos_;
     bool storing = true;  // false while skipping an A or X tag
@@ -143,7 +151,7 @@ Status Y4mReader::parseHeader()
         const int c = getByte();
         if (c < 0) return Status::error(EINVAL, "%s: stream header truncated at byte %lld", name_, (long long)offset);
         if (offset >= kMaxLineLength)
-            return Status::error(EINVAL, "%s: stream header has no end of line within kMaxLineLength = %d bytes",
+            return Status::error(ERANGE, "%s: stream header has no end of line within kMaxLineLength = %d bytes",
                                  name_, kMaxLineLength);
         if (c == ' ' || c == '\n') {
             if (length > 0) {
@@ -168,9 +176,9 @@ Status Y4mReader::parseHeader()
             if (length == 0) tag[length++] = static_cast<char>(c);  // the letter says which tag it was
             continue;
         }
-        if (length == kMaxTagLength)
-            return Status::error(EINVAL, "%s: header tag at byte %lld is longer than %d bytes", name_,
-                                 (long long)tagStart, kMaxTagLength);
+        if (length == kMaxY4mTagLength)
+            return Status::error(ERANGE, "%s: header tag at byte %lld is longer than kMaxY4mTagLength = %d bytes",
+                                 name_, (long long)tagStart, kMaxY4mTagLength);
         tag[length++] = static_cast<char>(c);
     }
     if (!haveWidth) return Status::error(EINVAL, "%s: stream header has no W (width) tag", name_);
@@ -183,9 +191,9 @@ Status Y4mReader::parseHeader()
 
     // Learn the length of the first frame header, for seekFrame/frameCount.
     if (seekable_) {
-        std::int64_t length = 0;
+        std::int64_t headerBytes = 0;
         bool endOfStream = false;
-        if (readFrameHeader(length, endOfStream).isOk() && !endOfStream) frameHeaderBytes_ = length;
+        if (readFrameHeader(headerBytes, endOfStream).isOk() && !endOfStream) frameHeaderBytes_ = headerBytes;
         if (!seekTo(dataStart_))
             return Status::error(EIO, "%s: cannot seek back to byte %lld", name_, (long long)dataStart_);
     }
@@ -198,6 +206,9 @@ Status Y4mReader::parseHeaderTag(const char *tag, int length, std::int64_t offse
     const int valueLength = length - 1;
     switch (tag[0]) {
     case 'W':
+        if (isHugeCount(value, valueLength))
+            return Status::error(ERANGE, "%s: width %.*s (byte %lld) exceeds kMaxImageWidth = %d", name_, valueLength,
+                                 value, (long long)offset, kMaxImageWidth);
         if (!parseCount(value, valueLength, width_) || width_ == 0)
             return Status::error(EINVAL, "%s: bad width tag '%.*s' at byte %lld", name_, length, tag, (long long)offset);
         if (width_ > kMaxImageWidth)
@@ -205,6 +216,9 @@ Status Y4mReader::parseHeaderTag(const char *tag, int length, std::int64_t offse
                                  (long long)offset, kMaxImageWidth);
         return Status::ok();
     case 'H':
+        if (isHugeCount(value, valueLength))
+            return Status::error(ERANGE, "%s: height %.*s (byte %lld) exceeds kMaxImageHeight = %d", name_,
+                                 valueLength, value, (long long)offset, kMaxImageHeight);
         if (!parseCount(value, valueLength, height_) || height_ == 0)
             return Status::error(EINVAL, "%s: bad height tag '%.*s' at byte %lld", name_, length, tag, (long long)offset);
         if (height_ > kMaxImageHeight)
@@ -292,7 +306,7 @@ Status Y4mReader::readFrameHeader(std::int64_t &length, bool &endOfStream)
             return Status::error(EINVAL, "%s: frame %d: bad FRAME marker at byte %lld (0x%02x; the frame starts at byte %lld)",
                                  name_, nextFrame_, (long long)offset, c, (long long)start);
         if (offset - start >= kMaxLineLength)
-            return Status::error(EINVAL, "%s: frame %d header at byte %lld has no end of line within kMaxLineLength = %d bytes",
+            return Status::error(ERANGE, "%s: frame %d header at byte %lld has no end of line within kMaxLineLength = %d bytes",
                                  name_, nextFrame_, (long long)start, kMaxLineLength);
     }
     length = pos_ - start;
@@ -544,6 +558,7 @@ Status Y4mWriter::close()
 {
     if (file_ == nullptr) return Status::ok();
     const bool failed = std::ferror(file_) != 0;
+    // cppcheck-suppress useClosedFile ; false positive: one of fclose and fflush runs, never both
     const int result = ownsFile_ ? std::fclose(file_) : std::fflush(file_);
     file_ = nullptr;
     ownsFile_ = false;

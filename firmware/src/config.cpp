@@ -23,6 +23,7 @@ struct Field {
     void *value;
     int capacity;  // strings: bytes with the NUL
     double min, max;
+    const char *capacityName = nullptr;  // the capacity of a string, or the one max is
 };
 
 constexpr int kMaxFields = 40;
@@ -31,32 +32,32 @@ int fields(DaemonConfig &c, Field *out)
 {
     const double big = 1e12;
     const Field table[] = {
-        {"source", Type::String, c.source, sizeof(c.source), 0, 0},
-        {"capture.width", Type::Integer, &c.capture.width, 0, 16, kMaxImageWidth},
-        {"capture.height", Type::Integer, &c.capture.height, 0, 16, kMaxImageHeight},
+        {"source", Type::String, c.source, sizeof(c.source), 0, 0, "kMaxConfigString"},
+        {"capture.width", Type::Integer, &c.capture.width, 0, 16, kMaxImageWidth, "kMaxImageWidth"},
+        {"capture.height", Type::Integer, &c.capture.height, 0, 16, kMaxImageHeight, "kMaxImageHeight"},
         {"capture.fps", Type::Number, &c.capture.fps, 0, 0.1, 1000},
         {"capture.paced", Type::Boolean, &c.capture.paced, 0, 0, 0},
         {"capture.loop", Type::Boolean, &c.capture.loop, 0, 0, 0},
         {"capture.frame_timeout_ms", Type::Integer, &c.capture.frameTimeoutMs, 0, 1, 60000},
-        {"model.camera", Type::String, c.model.camera, sizeof(c.model.camera), 0, 0},
-        {"model.skeleton", Type::String, c.model.skeleton, sizeof(c.model.skeleton), 0, 0},
+        {"model.camera", Type::String, c.model.camera, sizeof(c.model.camera), 0, 0, "kMaxConfigString"},
+        {"model.skeleton", Type::String, c.model.skeleton, sizeof(c.model.skeleton), 0, 0, "kMaxConfigString"},
         {"model.init_frame", Type::Integer, &c.model.initFrame, 0, 0, 1e9},
-        {"model.shape", Type::String, c.model.shape, sizeof(c.model.shape), 0, 0},
-        {"model.basis", Type::String, c.model.basis, sizeof(c.model.basis), 0, 0},
-        {"model.completion", Type::String, c.model.completion, sizeof(c.model.completion), 0, 0},
+        {"model.shape", Type::String, c.model.shape, sizeof(c.model.shape), 0, 0, "kMaxConfigString"},
+        {"model.basis", Type::String, c.model.basis, sizeof(c.model.basis), 0, 0, "kMaxConfigString"},
+        {"model.completion", Type::String, c.model.completion, sizeof(c.model.completion), 0, 0, "kMaxConfigMethod"},
         {"model.adaptive", Type::Boolean, &c.model.adaptive, 0, 0, 0},
         {"model.shrinkage", Type::Number, &c.model.shrinkage, 0, 0, 1},
         {"model.prior_weight", Type::Number, &c.model.priorWeight, 0, 0, big},
-        {"tracker.preset", Type::String, c.tracker.preset, sizeof(c.tracker.preset), 0, 0},
-        {"tracker.features", Type::Integer, &c.tracker.features, 0, 0, kMaxFeaturePoints},
-        {"tracker.levels", Type::Integer, &c.tracker.levels, 0, 0, kMaxPyramidLevels},
-        {"tracker.fixed", Type::String, c.tracker.fixed, sizeof(c.tracker.fixed), 0, 0},
+        {"tracker.preset", Type::String, c.tracker.preset, sizeof(c.tracker.preset), 0, 0, "kMaxConfigPreset"},
+        {"tracker.features", Type::Integer, &c.tracker.features, 0, 0, kMaxFeaturePoints, "kMaxFeaturePoints"},
+        {"tracker.levels", Type::Integer, &c.tracker.levels, 0, 0, kMaxPyramidLevels, "kMaxPyramidLevels"},
+        {"tracker.fixed", Type::String, c.tracker.fixed, sizeof(c.tracker.fixed), 0, 0, "kMaxConfigString"},
         {"tracker.recover_on_loss", Type::Boolean, &c.tracker.recoverOnLoss, 0, 0, 0},
-        {"output.json", Type::String, c.output.json, sizeof(c.output.json), 0, 0},
+        {"output.json", Type::String, c.output.json, sizeof(c.output.json), 0, 0, "kMaxConfigString"},
         {"output.json_pose", Type::Boolean, &c.output.jsonPose, 0, 0, 0},
-        {"output.bvh", Type::String, c.output.bvh, sizeof(c.output.bvh), 0, 0},
+        {"output.bvh", Type::String, c.output.bvh, sizeof(c.output.bvh), 0, 0, "kMaxConfigString"},
         {"output.bvh_flush_frames", Type::Integer, &c.output.bvhFlushFrames, 0, 1, 1e6},
-        {"output.vmc_host", Type::String, c.output.vmcHost, sizeof(c.output.vmcHost), 0, 0},
+        {"output.vmc_host", Type::String, c.output.vmcHost, sizeof(c.output.vmcHost), 0, 0, "kMaxConfigHost"},
         {"output.vmc_port", Type::Integer, &c.output.vmcPort, 0, 0, 65535},
         {"output.stats_seconds", Type::Number, &c.output.statsSeconds, 0, 0, 3600},
         {"faults.reopen_min_ms", Type::Integer, &c.faults.reopenMinMs, 0, 1, 600000},
@@ -96,19 +97,27 @@ Status storeNumber(const Field &f, double v, const char *where)
     if (f.type == Type::Integer || f.type == Type::LongInteger) {
         if (v != std::floor(v)) return Status::error(EINVAL, "%s: '%s' must be an integer", where, f.key);
     }
-    if (!(v >= f.min && v <= f.max))
+    if (!(v >= f.min && v <= f.max)) {
+        if (f.capacityName != nullptr)
+            return Status::error(ERANGE, "%s: '%s' = %g is outside %g..%s = %g", where, f.key, v, f.min,
+                                 f.capacityName, f.max);
         return Status::error(ERANGE, "%s: '%s' = %g is outside %g..%g", where, f.key, v, f.min, f.max);
+    }
     if (f.type == Type::Integer) *static_cast<int *>(f.value) = static_cast<int>(v);
     else if (f.type == Type::LongInteger) *static_cast<long long *>(f.value) = static_cast<long long>(v);
     else *static_cast<double *>(f.value) = v;
     return Status::ok();
 }
 
+Status tooLong(const Field &f, int length, const char *where)
+{
+    return Status::error(ERANGE, "%s: '%s' is %d bytes, more than %s - 1 = %d", where, f.key, length, f.capacityName,
+                         f.capacity - 1);
+}
+
 Status storeString(const Field &f, const char *text, int length, const char *where)
 {
-    if (length >= f.capacity)
-        return Status::error(ERANGE, "%s: '%s' is %d bytes, more than its capacity of %d", where, f.key, length,
-                             f.capacity - 1);
+    if (length >= f.capacity) return tooLong(f, length, where);
     std::memcpy(f.value, text, static_cast<std::size_t>(length));
     static_cast<char *>(f.value)[length] = '\0';
     return Status::ok();
@@ -125,9 +134,7 @@ Status readValue(const Field &f, const JsonValue &value)
             return Status::ok();
         }
         if (!value.isString()) return Status::error(EINVAL, "%s: '%s' must be %s", where, f.key, typeName(f.type));
-        if (value.stringLength() >= f.capacity)
-            return Status::error(ERANGE, "%s: '%s' is %d bytes, more than its capacity of %d", where, f.key,
-                                 value.stringLength(), f.capacity - 1);
+        if (value.stringLength() >= f.capacity) return tooLong(f, value.stringLength(), where);
         return value.getString(static_cast<char *>(f.value), f.capacity);
     case Type::Boolean:
         if (!value.isBool()) return Status::error(EINVAL, "%s: '%s' must be %s", where, f.key, typeName(f.type));

@@ -1,10 +1,9 @@
 #include "eigentrack/firmware/daemon.hpp"
 
-#include "eigentrack/tracking_setup.hpp"
-
 #include <time.h>
 
 #include <cmath>
+#include <cstdarg>
 #include <cstring>
 
 #include "eigentrack/basis_file.hpp"
@@ -27,6 +26,24 @@ bool isFinite(const Pose &pose, int joints)
 
 }  // namespace
 
+const char *faultName(Fault fault)
+{
+    switch (fault) {
+    case Fault::SourceLost: return "source_lost";
+    case Fault::CorruptFrame: return "corrupt_frame";
+    case Fault::WrongSize: return "wrong_size";
+    case Fault::FramesDropped: return "frames_dropped";
+    case Fault::Renumbered: return "renumbered";
+    case Fault::Duplicate: return "duplicate_frame";
+    case Fault::OutOfOrder: return "out_of_order";
+    case Fault::LateFrame: return "late_frame";
+    case Fault::Diverged: return "diverged";
+    case Fault::TrackingLost: return "tracking_lost";
+    case Fault::Count: break;
+    }
+    return "?";
+}
+
 void Daemon::sleepMs(int ms)
 {
     timespec t{ms / 1000, (ms % 1000) * 1000000L};
@@ -44,7 +61,7 @@ Status Daemon::setUp(const DaemonConfig &config)
     hal::Y4mSourceOptions fileOptions;
     fileOptions.paced = config_.capture.paced;
     fileOptions.loop = config_.capture.loop;
-    ET_TRY(source_.create(*spec, fileOptions));
+    ET_TRY(source_.create(*spec, fileOptions, deviceOps_));
     Status opened = openSource();
     // A camera may come later (plugged in after boot); a file must be there.
     if (!opened && spec->kind == hal::SourceKind::File) return opened;
@@ -153,7 +170,12 @@ Status Daemon::openOutputs(double fps)
         json_ = std::fopen(config_.output.json, "w");
         if (!json_) return Status::error(errno, "output.json: %s: %s", config_.output.json, std::strerror(errno));
     }
-    if (config_.output.bvh[0]) ET_TRY(bvh_.open(config_.output.bvh, skeleton_, 1.0 / fps));
+    if (config_.output.bvh[0]) {
+        ET_TRY(bvh_.open(config_.output.bvh, skeleton_, 1.0 / fps));
+        // On disk at once: a crash before the first flush leaves a valid
+        // BVH of 0 frames, not an empty file.
+        ET_TRY(bvh_.flush());
+    }
     if (config_.output.vmcPort > 0)
         ET_TRY(vmc_.open(config_.output.vmcHost, config_.output.vmcPort, skeleton_, metresPerUnit_));
     return Status::ok();
@@ -166,9 +188,13 @@ Status Daemon::openSource()
     settings.height = config_.capture.height;
     settings.fps = config_.capture.fps;
     Status status = source_->open(settings);
-    if (status && (source_->width() != camera_.width || source_->height() != camera_.height))
+    if (status && (source_->width() != camera_.width || source_->height() != camera_.height)) {
         status = Status::error(EINVAL, "%s: frames of %d x %d, but %s says %d x %d", source_->name(), source_->width(),
                                source_->height(), config_.model.camera, camera_.width, camera_.height);
+        // A camera that came back at another size: the tracker cannot use
+        // it, and this is what the user has to know.
+        if (running_) raiseFault(Fault::WrongSize, "%s", status.message());
+    }
     if (status) status = source_->start();
     if (!status) {
         source_->close();
@@ -176,6 +202,8 @@ Status Daemon::openSource()
     }
     sourceOpen_ = true;
     needsInitialize_ = true;
+    order_.reset();
+    uncheckedFrames_ = 0;
     return Status::ok();
 }
 
@@ -194,13 +222,9 @@ void Daemon::sourceFailed(const Status &status)
     reopenDelayMs_ = reopenDelayMs_ == 0 ? config_.faults.reopenMinMs : reopenDelayMs_ * 2;
     if (reopenDelayMs_ > config_.faults.reopenMaxMs) reopenDelayMs_ = config_.faults.reopenMaxMs;
     reopenAtNs_ = hal::monotonicNowNs() + static_cast<std::int64_t>(reopenDelayMs_) * 1000000LL;
-    JsonWriter json(line_, sizeof(line_));
-    json.beginObject(true);
-    json.key("event"), json.string("source_lost");
-    json.key("error"), json.string(status.message());
-    json.key("retry_in_ms"), json.integer(reopenDelayMs_);
-    json.endObject();
-    if (json.isOk()) (void)writeLine(json.text(), json.length());
+    // Once per loss: the tries that fail while it lasts count as occurrences.
+    raiseFault(Fault::SourceLost, "%s; reopening in %d ms, backing off to every %d ms", status.message(),
+               reopenDelayMs_, config_.faults.reopenMaxMs);
 }
 
 Status Daemon::reopenWhenDue()
@@ -218,89 +242,242 @@ Status Daemon::reopenWhenDue()
         return Status::ok();
     }
     ++stats_.reopened;
-    JsonWriter json(line_, sizeof(line_));
-    json.beginObject(true);
-    json.key("event"), json.string("source_reopened");
-    json.key("source"), json.string(source_->name());
-    json.key("attempts"), json.integer(reopenAttempts_);
-    json.endObject();
+    clearFault(Fault::SourceLost);
     reopenDelayMs_ = 0;
     reopenAttempts_ = 0;
-    return json.isOk() ? writeLine(json.text(), json.length()) : Status::ok();
+    return Status::ok();
 }
 
-bool Daemon::divergence(const PostureFrame &result, const char *&reason) const
+bool Daemon::divergence(const PostureFrame &result, char *reason, int capacity) const
 {
     const Pose &pose = posture_.pose();
     if (!isFinite(pose, skeleton_.jointCount())) {
-        reason = "the pose is not finite";
+        std::snprintf(reason, static_cast<std::size_t>(capacity), "the pose is not finite");
         return true;
     }
-    if (config_.faults.maxResidualGrey > 0 && result.tracking.residualGrey > config_.faults.maxResidualGrey) {
-        reason = "the brightness residual exploded";
+    // NaN compares false: a residual that is not a number is divergence too.
+    const double residual = result.tracking.residualGrey;
+    if (config_.faults.maxResidualGrey > 0 && !(residual <= config_.faults.maxResidualGrey)) {
+        std::snprintf(reason, static_cast<std::size_t>(capacity),
+                      "the brightness residual exploded: %.1f grey levels, faults.max_residual_grey is %g", residual,
+                      config_.faults.maxResidualGrey);
+        return true;
+    }
+    // A frame of noise or of one grey level leaves the residual modest (the
+    // solver fits what it can) but the silhouette gone: measured on CMU
+    // 131_01 at 160 x 120, IoU 0.59 → 0.00 for noise, 0.36 → 0.00 for grey,
+    // residual 22.9 and 11.1. A person does not vanish in one frame.
+    const double overlap = result.tracking.silhouetteOverlap;
+    const double lostOverlap = trackerConfig_.lostOverlap;
+    if (lastGoodOverlap_ >= kCollapseFrom * lostOverlap && !(overlap >= lostOverlap)) {
+        std::snprintf(reason, static_cast<std::size_t>(capacity),
+                      "the silhouette vanished: IoU %.2f after %.2f, the tracker's loss bound is %.2f", overlap,
+                      lastGoodOverlap_, lostOverlap);
         return true;
     }
     const int root = layout_.rootJoint();
     const double stepM = (pose.translation[root] - lastGoodPose_.translation[root]).norm() * metresPerUnit_;
     if (config_.faults.maxRootStepM > 0 && stepM > config_.faults.maxRootStepM) {
-        reason = "the root jumped";
+        std::snprintf(reason, static_cast<std::size_t>(capacity),
+                      "the root jumped %.2f m in one frame, faults.max_root_step_m is %g", stepM,
+                      config_.faults.maxRootStepM);
         return true;
     }
     return false;
 }
 
-Status Daemon::trackFrame(const hal::Frame &frame, bool &diverged)
+// Size, order and age, before the tracker sees the frame: false discards it.
+bool Daemon::acceptFrame(const hal::Frame &frame)
 {
-    diverged = false;
+    if (frame.width != camera_.width || frame.height != camera_.height) {
+        ++stats_.wrongSize;
+        ++uncheckedFrames_;
+        raiseFault(Fault::WrongSize, "%s: frame %u is %d x %d, but %s says %d x %d: discarded", source_->name(),
+                   frame.sequence, frame.width, frame.height, config_.model.camera, camera_.width, camera_.height);
+        return false;
+    }
+    const hal::FrameOrderResult order = order_.check(frame.sequence, frame.timestampNs, uncheckedFrames_);
+    if (order.accepted()) uncheckedFrames_ = 0;
+    const double sinceMs = (frame.timestampNs - order.lastTimestampNs) * 1e-6;
+    switch (order.order) {
+    case hal::FrameOrder::First:
+    case hal::FrameOrder::Next: break;
+    case hal::FrameOrder::Gap:
+        ++stats_.gaps;
+        raiseFault(Fault::FramesDropped, "%s: frame %u follows frame %u: %u frames missing", source_->name(),
+                   frame.sequence, order.lastSequence, order.missing);
+        break;
+    case hal::FrameOrder::Renumbered:
+        raiseFault(Fault::Renumbered, "%s: frame %u follows frame %u, %.1f ms later: the count went back, frames are "
+                   "taken in the order of their timestamps", source_->name(), frame.sequence, order.lastSequence,
+                   sinceMs);
+        break;
+    case hal::FrameOrder::Duplicate:
+        ++stats_.duplicates;
+        raiseFault(Fault::Duplicate, "%s: frame %u (timestamp %lld ns) was delivered again: discarded",
+                   source_->name(), frame.sequence, static_cast<long long>(frame.timestampNs));
+        return false;
+    case hal::FrameOrder::Backwards:
+        ++stats_.outOfOrder;
+        raiseFault(Fault::OutOfOrder, "%s: frame %u was captured %.1f ms before frame %u, which came first: "
+                   "discarded", source_->name(), frame.sequence, -sinceMs, order.lastSequence);
+        return false;
+    case hal::FrameOrder::Restart:
+        // The clock itself went back: a new time line, tracked from the
+        // last good pose as after a reopening.
+        ++stats_.outOfOrder;
+        needsInitialize_ = true;
+        raiseFault(Fault::OutOfOrder, "%s: frame %u: the timestamps went back %.1f ms and stayed there: tracking "
+                   "starts again from the last good pose", source_->name(), frame.sequence, -sinceMs);
+        break;
+    }
+    // Late frames are in order, so they are tracked; the output says how
+    // old they are in latency_ms.
+    const double ageMs = (hal::monotonicNowNs() - frame.timestampNs) * 1e-6;
+    if (ageMs > kLateFrameMs) {
+        ++stats_.lateFrames;
+        raiseFault(Fault::LateFrame, "%s: frame %u arrived %.0f ms after its capture (more than %d ms)",
+                   source_->name(), frame.sequence, ageMs, kLateFrameMs);
+    }
+    return true;
+}
+
+// The source skipped a damaged frame; its number is used up.
+void Daemon::corruptFrame(const Status &status)
+{
+    ++uncheckedFrames_;
+    raiseFault(Fault::CorruptFrame, "%s", status.message());
+}
+
+void Daemon::raiseFault(Fault fault, const char *format, ...)
+{
+    FaultState &state = faults_[static_cast<int>(fault)];
+    state.raised = true;
+    state.cleanFrames = 0;
+    ++state.occurrences;
+    if (state.active) return;
+    state.active = true;
+    state.occurrences = 1;
+    char message[kMaxStatusMessage + 256];
+    va_list args;
+    va_start(args, format);
+    std::vsnprintf(message, sizeof(message), format, args);
+    va_end(args);
+    std::fprintf(stderr, "eigentrackd: fault %s at frame %lld: %s\n", faultName(fault), stats_.frames, message);
+    JsonWriter json(line_, sizeof(line_));
+    json.beginObject(true);
+    json.key("event"), json.string("fault");
+    json.key("fault"), json.string(faultName(fault));
+    json.key("frame"), json.integer(stats_.frames);
+    json.key("message"), json.string(message);
+    json.endObject();
+    if (json.isOk()) (void)writeLine(json.text(), json.length());
+}
+
+void Daemon::clearFault(Fault fault)
+{
+    FaultState &state = faults_[static_cast<int>(fault)];
+    if (!state.active) return;
+    state.active = false;
+    // The frame that ended it: the reopened source's first, or the last
+    // of kFaultClearFrames without it.
+    const long long frame = fault == Fault::SourceLost ? stats_.frames : stats_.frames - 1;
+    std::fprintf(stderr, "eigentrackd: fault %s cleared at frame %lld after %lld occurrences\n", faultName(fault),
+                 frame, state.occurrences);
+    JsonWriter json(line_, sizeof(line_));
+    json.beginObject(true);
+    json.key("event"), json.string("fault_cleared");
+    json.key("fault"), json.string(faultName(fault));
+    json.key("frame"), json.integer(frame);
+    json.key("occurrences"), json.integer(state.occurrences);
+    json.endObject();
+    if (json.isOk()) (void)writeLine(json.text(), json.length());
+    state.occurrences = 0;
+}
+
+// At the end of each turn of the loop: a fault that has not occurred for
+// kFaultClearFrames frames output in a row is over. A lost source clears
+// when it has been reopened, not here.
+void Daemon::endTurn(bool emitted)
+{
+    for (int f = 0; f < static_cast<int>(Fault::Count); ++f) {
+        FaultState &state = faults_[f];
+        const bool raised = state.raised;
+        state.raised = false;
+        if (!emitted || !state.active || raised || f == static_cast<int>(Fault::SourceLost)) continue;
+        if (++state.cleanFrames >= kFaultClearFrames) clearFault(static_cast<Fault>(f));
+    }
+}
+
+Status Daemon::trackFrame(const hal::Frame &frame)
+{
     const ImageView<const std::uint8_t> view = frame.view();
     if (needsInitialize_) {
         result_ = PostureFrame();
         ET_TRY(posture_.initialize(view, lastGoodPose_));
         needsInitialize_ = false;
+        lastGoodOverlap_ = 0;  // no silhouette measured yet
         return Status::ok();
     }
     ET_TRY(posture_.track(view, result_));
-    const char *reason = nullptr;
-    if (!divergence(result_, reason)) {
+    if (result_.tracking.lost) raiseFault(Fault::TrackingLost, "the tracker lost the person (silhouette IoU %.2f)",
+                                          result_.tracking.silhouetteOverlap);
+    char reason[160];
+    if (!divergence(result_, reason, sizeof(reason))) {
         lastGoodPose_ = posture_.pose();
+        lastGoodOverlap_ = result_.tracking.silhouetteOverlap;
         return Status::ok();
     }
-    // Start again from the last good pose, on this frame.
-    diverged = true;
+    // The output holds the last good pose. The frame that made the solver
+    // diverge (noise, a blank frame) must not stay the reference the next
+    // frame is compared with, nor teach the background: start again from
+    // the last good pose on this frame now, and on the next frame, too.
     ++stats_.divergences;
+    raiseFault(Fault::Diverged, "%s: tracking starts again from the last good pose", reason);
     ET_TRY(posture_.initialize(view, lastGoodPose_));
-    JsonWriter json(line_, sizeof(line_));
-    json.beginObject(true);
-    json.key("event"), json.string("diverged");
-    json.key("frame"), json.integer(stats_.frames);
-    json.key("reason"), json.string(reason);
-    json.key("residual_grey"), json.number(std::isfinite(result_.tracking.residualGrey) ? result_.tracking.residualGrey : -1.0);
-    json.endObject();
-    return json.isOk() ? writeLine(json.text(), json.length()) : Status::ok();
+    needsInitialize_ = true;
+    return Status::ok();
 }
 
 Status Daemon::step()
 {
+    emitted_ = false;
+    const Status status = takeFrame();
+    endTurn(emitted_);
+    return status;
+}
+
+Status Daemon::takeFrame()
+{
     if (!sourceOpen_) return reopenWhenDue();
     long long skipped = 0;
-    Expected<hal::Frame> frame = hal::waitNewestFrame(*source_, config_.capture.frameTimeoutMs, skipped);
+    Status corrupt;
+    Expected<hal::Frame> frame = hal::waitNewestFrame(*source_, config_.capture.frameTimeoutMs, skipped, &corrupt);
     stats_.skipped += skipped;
+    uncheckedFrames_ += skipped;
+    if (!corrupt) corruptFrame(corrupt);
     if (!frame) {
         const Status &status = frame.status();
         if (hal::isTimeout(status)) return Status::ok();
+        if (hal::isCorruptFrame(status)) {
+            corruptFrame(status);
+            return Status::ok();
+        }
         if (isEndOfStream(status) || source_.spec().kind == hal::SourceKind::File) return status;
         sourceFailed(status);
         return Status::ok();
     }
-    bool diverged = false;
-    const Status tracked = trackFrame(*frame, diverged);
+    const bool accepted = acceptFrame(*frame);
+    const Status tracked = accepted ? trackFrame(*frame) : Status::ok();
     const Status released = source_->release(*frame);
     ET_TRY(tracked);
     if (!released) {
         sourceFailed(released);
         return Status::ok();
     }
+    if (!accepted) return Status::ok();
     ET_TRY(emitFrame(*frame, skipped));
+    emitted_ = true;
     if (config_.output.statsSeconds > 0 &&
         hal::monotonicNowNs() - windowStartNs_ >= static_cast<std::int64_t>(config_.output.statsSeconds * 1e9))
         writeStats(false);
@@ -390,6 +567,11 @@ void Daemon::writeStats(bool final)
     json.key("source_faults"), json.integer(stats_.sourceFaults);
     json.key("divergences"), json.integer(stats_.divergences);
     json.key("lost_frames"), json.integer(stats_.lostFrames);
+    json.key("wrong_size"), json.integer(stats_.wrongSize);
+    json.key("duplicates"), json.integer(stats_.duplicates);
+    json.key("out_of_order"), json.integer(stats_.outOfOrder);
+    json.key("gaps"), json.integer(stats_.gaps);
+    json.key("late_frames"), json.integer(stats_.lateFrames);
     json.key("residual_grey"), json.number(result_.tracking.residualGrey);
     json.key("silhouette_iou"), json.number(result_.tracking.silhouetteOverlap);
     json.key("vmc_packets"), json.integer(vmc_.stats().packets);
@@ -399,9 +581,11 @@ void Daemon::writeStats(bool final)
     // The journal's line (stderr): people read this one.
     std::fprintf(stderr,
                  "eigentrackd: %.1f fps, latency %.1f ms (max %.1f); %lld frames, %lld skipped, %lld dropped, "
-                 "%lld corrupt, %lld source faults, %lld divergences, %lld lost; residual %.1f, IoU %.2f\n",
+                 "%lld corrupt, %lld source faults, %lld divergences, %lld lost; discarded %lld wrong size, "
+                 "%lld duplicates, %lld out of order; %lld late; residual %.1f, IoU %.2f\n",
                  fps, latency, windowLatencyMaxMs_, stats_.frames, stats_.skipped, stats_.dropped, stats_.errorFrames,
-                 stats_.sourceFaults, stats_.divergences, stats_.lostFrames, result_.tracking.residualGrey,
+                 stats_.sourceFaults, stats_.divergences, stats_.lostFrames, stats_.wrongSize, stats_.duplicates,
+                 stats_.outOfOrder, stats_.lateFrames, result_.tracking.residualGrey,
                  result_.tracking.silhouetteOverlap);
     windowStartNs_ = now;
     windowFrames_ = 0;

@@ -5,6 +5,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cfloat>
+#include <cmath>
 #include <cstring>
 #include <strings.h>
 
@@ -76,9 +78,17 @@ Eigen::Quaterniond toUnity(const Eigen::Quaterniond &q)
     return Eigen::Quaterniond(q.w(), q.x(), -q.y(), -q.z());
 }
 
-void addTransform(OscWriter &osc, const char *address, const char *name, const Eigen::Vector3d &p,
+// OSC carries float32: a value beyond its range would arrive as infinity.
+bool fitsFloat(double value)
+{
+    return std::isfinite(value) && std::abs(value) <= FLT_MAX;
+}
+
+// Adds the message; false (and nothing added) when a value is not a float.
+bool addTransform(OscWriter &osc, const char *address, const char *name, const Eigen::Vector3d &p,
                   const Eigen::Quaterniond &q)
 {
+    if (!(fitsFloat(p.x()) && fitsFloat(p.y()) && fitsFloat(p.z()) && q.coeffs().allFinite())) return false;
     osc.beginMessage(address, "sfffffff");
     osc.argument(name);
     for (int i = 0; i < 3; ++i) osc.argument(static_cast<float>(p[i]));
@@ -87,6 +97,7 @@ void addTransform(OscWriter &osc, const char *address, const char *name, const E
     osc.argument(static_cast<float>(q.z()));
     osc.argument(static_cast<float>(q.w()));
     osc.endMessage();
+    return true;
 }
 
 }  // namespace
@@ -176,8 +187,8 @@ Status VmcSender::send(const WorldPose &world, double seconds)
     osc.argument(static_cast<float>(seconds));
     osc.endMessage();
     const RigidTransform &root = world.joint[root_];
-    addTransform(osc, "/VMC/Ext/Root/Pos", "root", toUnity(root.t * metresPerUnit_),
-                 toUnity(Eigen::Quaterniond(root.R).normalized()));
+    bool representable = addTransform(osc, "/VMC/Ext/Root/Pos", "root", toUnity(root.t * metresPerUnit_),
+                                      toUnity(Eigen::Quaterniond(root.R).normalized()));
     for (int j = 0; j < skeleton_->jointCount(); ++j) {
         if (!bone_[j]) continue;
         Eigen::Vector3d p = Eigen::Vector3d::Zero();
@@ -187,12 +198,20 @@ Status VmcSender::send(const WorldPose &world, double seconds)
             p = parent.applyInverse(world.joint[j].t) * metresPerUnit_;
             q = Eigen::Quaterniond(parent.R.transpose() * world.joint[j].R).normalized();
         }
-        addTransform(osc, "/VMC/Ext/Bone/Pos", bone_[j], toUnity(p), toUnity(q));
+        representable = representable && addTransform(osc, "/VMC/Ext/Bone/Pos", bone_[j], toUnity(p), toUnity(q));
     }
     osc.endBundle();
     if (!osc.isOk())
         return Status::error(ERANGE, "vmc: a frame of %d bones does not fit kMaxVmcPacket = %d bytes", mappedCount_,
                              kMaxVmcPacket);
+    if (!representable) {
+        // A pose that far out is the tracker's problem, reported there; the
+        // receiver is spared infinities.
+        ++stats_.failed;
+        stats_.lastError = ERANGE;
+        packetSize_ = 0;
+        return Status::ok();
+    }
     packetSize_ = static_cast<int>(osc.size());
     transmit(packetSize_);
     return Status::ok();

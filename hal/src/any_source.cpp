@@ -10,13 +10,13 @@ namespace eigentrack::hal {
 static_assert(sizeof(LibcameraSource) <= sizeof(V4l2Source), "AnySource's storage must hold a LibcameraSource");
 #endif
 
-Status AnySource::create(const SourceSpec &spec, const Y4mSourceOptions &fileOptions)
+Status AnySource::create(const SourceSpec &spec, const Y4mSourceOptions &fileOptions, const DeviceOps &deviceOps)
 {
     reset();
     spec_ = spec;
     switch (spec_.kind) {
     case SourceKind::V4l2:
-        source_ = new (storage_) V4l2Source(spec_.target);
+        source_ = new (storage_) V4l2Source(spec_.target, deviceOps);
         return Status::ok();
     case SourceKind::File:
         source_ = new (storage_) Y4mSource(spec_.target, fileOptions);

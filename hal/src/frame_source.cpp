@@ -11,15 +11,19 @@ std::int64_t monotonicNowNs()
     return static_cast<std::int64_t>(now.tv_sec) * 1000000000LL + now.tv_nsec;
 }
 
-Expected<Frame> waitNewestFrame(FrameSource &source, int timeoutMs, long long &skipped)
+Expected<Frame> waitNewestFrame(FrameSource &source, int timeoutMs, long long &skipped, Status *corrupt)
 {
     Expected<Frame> newest = source.waitFrame(timeoutMs);
     if (!newest) return newest;
     for (;;) {
         Expected<Frame> newer = source.waitFrame(0);
         // Nothing newer, or the next one failed: deliver what we have; a
-        // lasting failure shows again at the next wait.
-        if (!newer) return newest;
+        // lasting failure shows again at the next wait. A corrupt frame has
+        // been consumed, so its report is handed over now or never.
+        if (!newer) {
+            if (corrupt && isCorruptFrame(newer.status())) *corrupt = newer.status();
+            return newest;
+        }
         ET_TRY(source.release(*newest));
         ++skipped;
         newest = newer;

@@ -223,7 +223,7 @@ Status LibcameraSource::start()
     int ret = d.camera->start(&controls);
     if (ret < 0) return Status::error(-ret, "%s: Camera::start failed: %s", name_, std::strerror(-ret));
     d.running = true;
-    haveSequence_ = false;
+    sequenceGaps_.reset();
     copies_.releaseAll();
     for (std::size_t i = 0; i < d.requests.size(); ++i) {
         d.requests[i]->reuse(lc::Request::ReuseBuffers);
@@ -272,10 +272,7 @@ Expected<Frame> LibcameraSource::waitFrame(int timeoutMs)
         lc::Request *request = d.requests[index].get();
         lc::FrameBuffer *buffer = request->findBuffer(d.stream);
         const lc::FrameMetadata &meta = buffer->metadata();
-        const std::uint32_t step = meta.sequence - lastSequence_;  // as in V4l2Source
-        if (haveSequence_ && step > 1 && step < 0x80000000u) stats_.dropped += step - 1;
-        haveSequence_ = true;
-        lastSequence_ = meta.sequence;
+        stats_.dropped += sequenceGaps_.next(meta.sequence);
         if (meta.status != lc::FrameMetadata::FrameSuccess) {
             ++stats_.errorFrames;
             Frame requeue;
@@ -285,7 +282,8 @@ Expected<Frame> LibcameraSource::waitFrame(int timeoutMs)
                 copies_.release(copy);
                 return requeued;
             }
-            continue;
+            return Status::error(EBADMSG, "%s: request %d completed with status %d (not FrameSuccess): frame %u "
+                                          "skipped", name_, index, static_cast<int>(meta.status), meta.sequence);
         }
         Frame frame;
         frame.width = width_;
@@ -357,7 +355,7 @@ void LibcameraSource::close()
         d.camera->requestCompleted.disconnect(&d, &Impl::onRequestCompleted);
         d.camera->disconnected.disconnect(&d, &Impl::onDisconnected);
     }
-    for (Impl::Mapping &m : d.mappings)
+    for (const Impl::Mapping &m : d.mappings)
         if (m.address) ::munmap(m.address, m.length);
     d.requests.clear();
     if (d.allocator && d.stream) (void)d.allocator->free(d.stream);

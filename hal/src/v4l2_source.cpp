@@ -222,7 +222,7 @@ Status V4l2Source::start()
     int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     if (xioctl(VIDIOC_STREAMON, &type, error) < 0) return fail(error, "VIDIOC_STREAMON");
     streaming_ = true;
-    haveSequence_ = false;
+    sequenceGaps_.reset();
     return Status::ok();
 }
 
@@ -273,16 +273,20 @@ Expected<Frame> V4l2Source::waitFrame(int timeoutMs)
         buffers_[index].queued = false;
 
         // A forward jump is frames the driver dropped; a repeated or older
-        // number (a driver restarting its count) is not.
-        const std::uint32_t step = buffer.sequence - lastSequence_;
-        if (haveSequence_ && step > 1 && step < 0x80000000u) stats_.dropped += step - 1;
-        haveSequence_ = true;
-        lastSequence_ = buffer.sequence;
+        // number is not.
+        stats_.dropped += sequenceGaps_.next(buffer.sequence);
 
         if ((buffer.flags & V4L2_BUF_FLAG_ERROR) || buffer.bytesused < imageBytes_) {
             ++stats_.errorFrames;
             ET_TRY(queue(index));
-            continue;
+            char format[5];
+            fourccText(pixelFormat_, format);
+            if (buffer.flags & V4L2_BUF_FLAG_ERROR)
+                return Status::error(EBADMSG, "%s: VIDIOC_DQBUF: frame %u (buffer %d) is flagged as corrupt "
+                                              "(V4L2_BUF_FLAG_ERROR): skipped", name_, buffer.sequence, index);
+            return Status::error(EBADMSG, "%s: VIDIOC_DQBUF: frame %u (buffer %d) holds %u bytes, a %d x %d %s "
+                                          "frame needs %u: skipped", name_, buffer.sequence, index, buffer.bytesused,
+                                 width_, height_, format, imageBytes_);
         }
         Frame frame;
         frame.width = width_;
@@ -361,7 +365,7 @@ void V4l2Source::close()
     unmapBuffers();
     (void)ops_.close(ops_.context, fd_);
     fd_ = -1;
-    haveSequence_ = false;
+    sequenceGaps_.reset();
 }
 
 }  // namespace eigentrack::hal

@@ -27,6 +27,7 @@ Status Y4mSource::open(const SourceSettings &)
     for (auto &buffer : buffers_) ET_TRY(buffer.resize(reader_.width(), reader_.height()));
     periodNs_ = static_cast<std::int64_t>(1e9 * reader_.frameRateDen() / reader_.frameRateNum() + 0.5);
     fileFrames_ = reader_.frameCount();
+    exhausted_ = false;
     if (options_.loop && fileFrames_ == 0) return Status::error(EINVAL, "%s: no frames to loop over", path_);
     return Status::ok();
 }
@@ -52,12 +53,32 @@ int Y4mSource::freeSlot() const
 // at its end when looping.
 Status Y4mSource::readInto(int slot)
 {
+    if (exhausted_) {
+        if (!options_.loop)
+            return Status::error(ENODATA, "%s: end of stream after %d frames", path_, fileFrames_ > 0 ? fileFrames_ : 0);
+        exhausted_ = false;
+        ET_TRY(reader_.seekFrame(0));
+    }
     Status status = reader_.readFrame(buffers_[slot]);
     if (isEndOfStream(status) && options_.loop) {
         ET_TRY(reader_.seekFrame(0));
         status = reader_.readFrame(buffers_[slot]);
     }
     return status;
+}
+
+// A damaged or cut frame: frames have a fixed size, so in a seekable file
+// the next one starts where the arithmetic says, whatever this one held.
+// The frame's number is used up, as a camera's would be.
+Status Y4mSource::skipDamagedFrame(const Status &damage)
+{
+    if (fileFrames_ < 0) return damage;  // a pipe: no way to find the next frame
+    ++stats_.errorFrames;
+    ++next_;
+    const int following = reader_.nextFrameIndex() + 1;
+    if (following < fileFrames_) ET_TRY(reader_.seekFrame(following));
+    else exhausted_ = true;  // the cut last frame: the next read is the end (or the start, looping)
+    return Status::error(EBADMSG, "%s", damage.message());
 }
 
 Expected<Frame> Y4mSource::waitFrame(int timeoutMs)
@@ -78,7 +99,7 @@ Expected<Frame> Y4mSource::waitFrame(int timeoutMs)
                 if (options_.loop || index < fileFrames_)
                     ET_TRY(reader_.seekFrame(static_cast<int>(options_.loop ? index % fileFrames_ : index)));
                 else
-                    ET_TRY(reader_.seekFrame(fileFrames_));  // at the end: the next read reports it
+                    exhausted_ = true;  // past the end: the next read reports it
             } else {
                 for (long long i = 0; i < lost; ++i) ET_TRY(readInto(slot));
             }
@@ -100,7 +121,8 @@ Expected<Frame> Y4mSource::waitFrame(int timeoutMs)
         if (held_[0] || held_[1]) return Status::error(ETIMEDOUT, "%s: unpaced, the next frame follows a release", path_);
     }
 
-    ET_TRY(readInto(slot));
+    const Status read = readInto(slot);
+    if (!read) return isEndOfStream(read) ? read : skipDamagedFrame(read);
     if (!options_.paced) timestamp = monotonicNowNs();
     held_[slot] = true;
     Frame frame;
@@ -137,6 +159,7 @@ void Y4mSource::close()
     (void)stop();
     reader_.close();
     next_ = 0;
+    exhausted_ = false;
 }
 
 }  // namespace eigentrack::hal

@@ -4,6 +4,14 @@
 # prepared by tools/scripts/setup-vm.sh (setup.sh runs it) into
 # EIGENTRACK_VM_CACHE. Included from hal/CMakeLists.txt once the top-level
 # file has been read (the tests need GoogleTest and enable_testing()).
+
+# Not under a sanitizer (the asan and tsan presets): the probes are linked
+# statically, which the sanitizer runtimes refuse, and they run in the
+# guest, where no sanitizer runtime is. tools/scripts/sanitize.sh says so.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=")
+  message(STATUS "tests/vm: the VM tests are not built under a sanitizer")
+  return()
+endif()
 set(EIGENTRACK_VM_CACHE "${PROJECT_BINARY_DIR}/../vm-cache" CACHE PATH
     "Where tools/scripts/setup-vm.sh cached the test VM's kernel and initramfs")
 if(DEFINED ENV{EIGENTRACK_VM_CACHE})

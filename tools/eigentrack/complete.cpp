@@ -29,6 +29,7 @@ CompletionOptions completionOptions(const host::CommandLine &cl)
     if (cl.has("shrinkage")) options.shrinkage = cl.getDouble("shrinkage");
     if (cl.has("observation-variance")) options.observationVariance = cl.getDouble("observation-variance");
     options.adaptive = cl.flagSet("adaptive");
+    options.learnDynamics = !cl.flagSet("basis-dynamics");
     if (options.adaptive && (options.method == CompletionMethod::Paper || options.method == CompletionMethod::LeastSquares))
         throw std::runtime_error("--adaptive works with mean, regularised and temporal, not " + cl.get("method"));
     return options;
@@ -84,6 +85,7 @@ int complete(int argc, char **argv)
         .option("basis", "trained eigenbasis (.etb; default: the built-in CMU 131 basis)")
         .option("out", "the completed motion (BVH, the skeleton of --in)")
         .flag("adaptive", "also learn the person's own statistics from the fully observed frames")
+        .flag("basis-dynamics", "temporal: keep the basis' dynamics instead of learning the person's")
         .option("components", "l for paper and least-squares (default: the basis' own)")
         .option("shrinkage", "regularised: shrink the covariance towards its diagonal by this share (0..1)")
         .option("observation-variance", "temporal: variance of an observed parameter (rad^2)")

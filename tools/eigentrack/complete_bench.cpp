@@ -66,6 +66,37 @@ double mmPerUnit(const host::CommandLine &cl, const Skeleton &skeleton, std::str
     return estimateMmPerUnit(skeleton);
 }
 
+// --variant LABEL:KEY=VALUE,...: a temporal row with options other than the
+// core's defaults, for sweeps.
+host::BenchmarkMethod temporalVariant(const std::string &variant)
+{
+    const std::size_t colon = variant.find(':');
+    host::BenchmarkMethod method;
+    method.label = variant.substr(0, colon);
+    method.kind = host::BenchmarkMethod::Kind::Core;
+    method.options.method = CompletionMethod::Temporal;
+    method.target = host::BenchmarkMethod::Target::Temporal;
+    for (const auto &item : splitList(colon == std::string::npos ? "" : variant.substr(colon + 1))) {
+        const std::size_t eq = item.find('=');
+        const std::string key = item.substr(0, eq);
+        const std::string text = eq == std::string::npos ? "" : item.substr(eq + 1);
+        char *end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0')
+            throw std::runtime_error("--variant " + variant + ": '" + item + "' is not KEY=NUMBER");
+        CompletionOptions &o = method.options;
+        if (key == "r") o.meanReversion = value;
+        else if (key == "obs-var") o.observationVariance = value;
+        else if (key == "adaptive") o.adaptive = value != 0;
+        else if (key == "learn-dynamics") o.learnDynamics = value != 0;
+        else if (key == "dynamics-prior") o.dynamicsPriorFrames = value;
+        else if (key == "dynamics-half-life") o.dynamicsHalfLifeFrames = value;
+        else throw std::runtime_error("--variant: unknown key '" + key + "' (r, obs-var, adaptive, learn-dynamics, "
+                                      "dynamics-prior, dynamics-half-life)");
+    }
+    return method;
+}
+
 int run(const host::CommandLine &cl)
 {
     const std::string basisPath = cl.get("basis");
@@ -103,6 +134,7 @@ int run(const host::CommandLine &cl)
         method.target = host::BenchmarkMethod::Target::Temporal;
         options.methods.push_back(method);
     }
+    for (const auto &variant : cl.getAll("variant")) options.methods.push_back(temporalVariant(variant));
     if (cl.has("methods")) options.methods = host::selectBenchmarkMethods(options.methods, cl.get("methods"));
     std::string scaleSource;
     options.mmPerUnit = mmPerUnit(cl, clips.front().motion.skeleton, scaleSource);
@@ -151,6 +183,8 @@ int completeBench(int argc, char **argv)
         .option("methods", "only these comma-separated rows (default: all)")
         .option("shrinkage", "extra regularised rows with these comma-separated shrinkages")
         .option("mean-reversion", "extra temporal rows with these comma-separated mean reversions")
+        .option("variant", "an extra temporal row LABEL:KEY=VALUE,... with KEY r (mean reversion), obs-var, adaptive, "
+                           "learn-dynamics (0/1), dynamics-prior, dynamics-half-life (frames); repeatable")
         .option("mm-per-unit", "millimetres per skeleton unit (default: --shape, else estimated)")
         .option("shape", "shape.json giving the millimetres per unit")
         .option("csv", "also write the table as CSV to this file");

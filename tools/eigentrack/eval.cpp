@@ -144,7 +144,8 @@ void printOcclusion(const host::CommandLine &cl, const host::Evaluation &evaluat
     Expected<BodyShape> shape = loadShape(shapePath.c_str(), skeleton);
     if (!shape) throw std::runtime_error(shape.status().message());
     const host::DecisionAgreement d =
-        host::compareDecisions(host::loadTrackerDecisions(cl.get("decisions"), skeleton), occlusion, *shape, options);
+        host::compareDecisions(host::loadTrackerDecisions(cl.get("decisions"), skeleton), occlusion, skeleton,
+                               *shape, options);
     std::printf("decisions     %.1f%% agree over %d joint-frames; hidden judged hidden %d of %d, visible judged "
                 "observed %d of %d\n",
                 100.0 * d.agreement(), d.pairs, d.judgedHidden, d.truthHidden, d.judgedVisible, d.truthVisible);

@@ -238,6 +238,10 @@ std::vector<BenchmarkMethod> defaultBenchmarkMethods(const std::vector<double> &
     methods.back().target = BenchmarkMethod::Target::Regularised;
     methods.push_back(coreMethod("temporal", CompletionMethod::Temporal));
     methods.back().target = BenchmarkMethod::Target::Temporal;
+    // The temporal filter with the basis' dynamics only: what learning the
+    // person's dynamics adds (no target; the default above carries it).
+    methods.push_back(coreMethod("temporal (basis dynamics)", CompletionMethod::Temporal));
+    methods.back().options.learnDynamics = false;
     methods.push_back(coreMethod("temporal+adaptive", CompletionMethod::Temporal, -1.0, true));
     methods.back().target = BenchmarkMethod::Target::Temporal;
     methods.push_back(coreMethod("regularised+adaptive", CompletionMethod::Regularised, -1.0, true));

@@ -110,17 +110,27 @@ TrackerDecisions loadTrackerDecisions(const std::string &path, const Skeleton &s
 }
 
 DecisionAgreement compareDecisions(const TrackerDecisions &decisions, const OcclusionTruth &occlusion,
-                                   const BodyShape &shape, const OcclusionScoreOptions &options)
+                                   const Skeleton &skeleton, const BodyShape &shape,
+                                   const OcclusionScoreOptions &options)
 {
-    std::vector<bool> judged(kMaxJoints, false);
-    for (int c = 0; c < shape.count; ++c) judged[shape.capsules[c].joint] = true;
+    const int joints = skeleton.jointCount();
+    std::vector<bool> judged(joints, false);
+    for (int c = 0; c < shape.count; ++c)
+        if (shape.capsules[c].joint >= 0 && shape.capsules[c].joint < joints) judged[shape.capsules[c].joint] = true;
     DecisionAgreement result;
     const int frames = std::min(static_cast<int>(decisions.observed.size()), static_cast<int>(occlusion.frames.size()));
-    for (int f = 1; f < frames; ++f)
+    std::vector<bool> subtreeHidden(joints);
+    for (int f = 1; f < frames; ++f) {
+        // Children come after their parents in a Skeleton.
+        for (int j = 0; j < joints; ++j) subtreeHidden[j] = !judged[j] || hiddenFor(occlusion, f, j, options);
+        for (int j = joints - 1; j >= 0; --j) {
+            const int parent = skeleton.joint(j).parent;
+            if (parent >= 0 && judged[j] && !subtreeHidden[j]) subtreeHidden[parent] = false;
+        }
         for (int a = 0; a < 2; ++a)
             for (int joint : a == 0 ? decisions.observed[f] : decisions.hidden[f]) {
-                if (joint < 0 || joint >= kMaxJoints || !judged[joint]) continue;
-                const bool judgedHidden = a == 1, truthHidden = hiddenFor(occlusion, f, joint, options);
+                if (joint < 0 || joint >= joints || !judged[joint]) continue;
+                const bool judgedHidden = a == 1, truthHidden = subtreeHidden[joint];
                 ++result.pairs;
                 result.agreeing += judgedHidden == truthHidden;
                 if (truthHidden) {
@@ -131,6 +141,7 @@ DecisionAgreement compareDecisions(const TrackerDecisions &decisions, const Occl
                     result.judgedVisible += !judgedHidden;
                 }
             }
+    }
     return result;
 }
 

@@ -44,10 +44,10 @@ fi
 
 # name | clip | render options | reasons that count as hidden | basis
 scenarios=(
-    "walk-leg-occluder|dataset-1_walk_proud_001.bvh|--azimuth-deg 30 --occluder left-leg:4-6|occluder|$root/data/basis/bandai.etb"
+    "kick-leg-occluder|$kick|--occluder right-leg:3-5|occluder|$kick_basis"
     "byebye-arm-behind-torso|dataset-1_byebye_tired_001.bvh|--azimuth-deg 90|self|$root/data/basis/bandai.etb"
-    "walk-back-legs-out-of-frame|dataset-1_walk-back_proud_001.bvh|--frame-cut bottom:both-legs:4-7|out-of-frame|$root/data/basis/bandai.etb"
-    "kick-occluder-and-frame-cut|$kick|--occluder right-leg:3-5 --frame-cut right:left-arm:7-9|occluder,out-of-frame|$kick_basis"
+    "walk-legs-out-of-frame|dataset-1_walk_proud_002.bvh|--distance-m 6 --camera-height-m 1.8 --frame-cut bottom:both-legs:6-9|out-of-frame|$root/data/basis/bandai.etb"
+    "walk-occluder-and-frame-cut|dataset-1_walk_proud_001.bvh|--distance-m 6 --camera-height-m 1.8 --occluder both-legs:2-4 --frame-cut bottom:both-legs:7-10|occluder,out-of-frame|$root/data/basis/bandai.etb"
 )
 configs=(frozen paper default)
 config_options() {
@@ -58,7 +58,17 @@ config_options() {
     esac
 }
 
-row() { printf '| %s |' "$@"; echo; }
+row() { printf '| %s ' "$@"; echo '|'; }
+# Runs a command with its output in a log file; on failure shows the log.
+logged() {
+    local log=$1
+    shift
+    if ! "$@" >"$log" 2>&1; then
+        echo "occlusion-benchmark: failed: $*" >&2
+        tail -n 5 "$log" >&2
+        exit 1
+    fi
+}
 results="$out/results.md"
 {
     echo "# Tracking through occlusion ($(date -u +%Y-%m-%d), $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown))"
@@ -74,21 +84,20 @@ for scenario in "${scenarios[@]}"; do
     clean="$out/seq/$name-clean"
     echo "occlusion-benchmark: $name" >&2
     # shellcheck disable=SC2086
-    "$bin" render --motion "$bandai/$clip" --out "$seq" --width 320 --height 240 --seconds 0 $render_options \
-        >"$out/$name-render.log" 2>&1
-    # The same motion and view without the occlusion (a frame cut needs its
-    # own framing, so the clean sequence is framed by default).
-    clean_options=$(echo "$render_options" | sed -E 's/--(occluder|frame-cut) [^ ]+//g')
-    # shellcheck disable=SC2086
-    "$bin" render --motion "$bandai/$clip" --out "$clean" --width 320 --height 240 --seconds 0 $clean_options \
-        >"$out/$name-clean-render.log" 2>&1
-    "$bin" track --sequence "$clean" --basis "$basis" --out "$clean/tracked.bvh" --quiet >/dev/null 2>&1
+    logged "$out/$name-render.log" \
+        "$bin" render --motion "$bandai/$clip" --out "$seq" --width 320 --height 240 --seconds 0 $render_options
+    # The same motion through the same camera without the occluders. (A
+    # frame cut is the camera's framing, so it stays: for it this reference
+    # is the sequence itself.)
+    logged "$out/$name-clean-render.log" "$bin" render --motion "$bandai/$clip" --out "$clean" \
+        --camera "$seq/camera.json" --seconds 0
+    logged "$out/$name-clean-track.log" "$bin" track --sequence "$clean" --basis "$basis" --out "$clean/tracked.bvh" --quiet
     clean_visible=$("$bin" eval --sequence "$clean" --tracked "$clean/tracked.bvh" \
         --occlusion "$seq/occlusion.json" --hidden-why "$reasons" | awk '/^visible/ {print $5}')
     for config in "${configs[@]}"; do
         # shellcheck disable=SC2046
-        "$bin" track --sequence "$seq" --basis "$basis" $(config_options "$config") --out "$seq/tracked-$config.bvh" \
-            --log "$seq/track-$config.jsonl" --quiet >"$out/$name-track-$config.log" 2>&1
+        logged "$out/$name-track-$config.log" "$bin" track --sequence "$seq" --basis "$basis" \
+            $(config_options "$config") --out "$seq/tracked-$config.bvh" --log "$seq/track-$config.jsonl" --quiet
         "$bin" eval --sequence "$seq" --tracked "$seq/tracked-$config.bvh" --occlusion "$seq/occlusion.json" \
             --hidden-why "$reasons" --decisions "$seq/track-$config.jsonl" >"$seq/eval-$config.txt"
         e="$seq/eval-$config.txt"

@@ -60,6 +60,15 @@ struct BasisTables {
     const char *provenance;
 };
 
+// The least-squares linear dynamics x_t − μ = A·(x_{t−1} − μ) + w from the
+// covariances of consecutive pairs: now = cov(x_t), cross = cov(x_t, x_{t−1}),
+// before = cov(x_{t−1}), to which `ridge` is added in place (a ridge
+// regression); A = cross·before⁻¹ and Q = cov(w). One implementation for
+// training (EigenBasis::build) and online adaptation (PostureCompleter).
+// Fails when before is not positive definite.
+Status fitLinearDynamics(const PostureMatrix &now, const PostureMatrix &cross, PostureMatrix &before, double ridge,
+                         PostureMatrix &dynamics, PostureMatrix &innovation);
+
 class EigenBasis {
 public:
     // Eigen-decomposes the statistics' covariance (SelfAdjointEigenSolver)

@@ -27,6 +27,7 @@ struct ImageView {
     ImageView(T *pixels, int w, int h) : ImageView(pixels, w, h, w) {}
     // A view of T is also a view of const T.
     template <typename U, typename = std::enable_if_t<std::is_same_v<const U, T> && !std::is_same_v<U, T>>>
+    // cppcheck-suppress noExplicitConstructor ; implicit by design, as T* converts to const T*
     ImageView(const ImageView<U> &other)  // NOLINT: implicit by design
         : data(other.data), width(other.width), height(other.height), stride(other.stride)
     {
@@ -56,6 +57,7 @@ public:
         const unsigned long long pixels = static_cast<unsigned long long>(w) * static_cast<unsigned long long>(h);
         if (pixels > MaxPixels)
             return Status::error(ERANGE, "image of %d x %d = %llu pixels exceeds the buffer capacity %s = %llu pixels",
+                                 // cppcheck-suppress knownConditionTrueFalse ; constant per instantiation: names the capacity
                                  w, h, pixels, MaxPixels == kMaxImagePixels ? "kMaxImagePixels" : "MaxPixels",
                                  static_cast<unsigned long long>(MaxPixels));
         width_ = w;

@@ -9,7 +9,8 @@
 // (\uXXXX, surrogate pairs included, becomes UTF-8), numbers exactly as the
 // JSON grammar has them (no leading zeros, no lone '-', no "1.", no hex, no
 // NaN/Infinity), true/false/null, nesting up to kMaxJsonDepth, duplicate
-// keys rejected. A UTF-8 byte order mark is skipped. Errors read
+// keys rejected, strings that are not well-formed UTF-8 rejected (RFC 8259
+// §8.1). A UTF-8 byte order mark is skipped. Errors read
 // "<file>:<line>:<column>: <what>", lines and columns counted from 1,
 // columns in bytes.
 //
@@ -157,7 +158,10 @@ private:
 // block container (with indent > 0) puts each entry on its own line;
 // inline containers, and everything inside them, stay on one line. With
 // indent == 0 everything is on one line (JSON lines). Numbers are written in
-// the shortest form that reads back to the same double. The first problem
+// the shortest form that reads back to the same double. Strings are written
+// as UTF-8 (RFC 8259 §8.1): a byte that is not part of a well-formed UTF-8
+// sequence (a Latin-1 file name, a token cut short in an error message)
+// becomes \uFFFD, so that strict readers accept every line. The first problem
 // (buffer full, non-finite number, misplaced call) is kept; status() reports
 // it, and the text is then incomplete.
 class JsonWriter {

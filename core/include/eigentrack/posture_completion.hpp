@@ -11,16 +11,20 @@
 //   regularised   the Gaussian posterior with the full covariance S
 //                 (shrunk towards its diagonal by `shrinkage`):
 //                 x_h = c_h + S_ho·S_oo⁻¹·(x_o − c_o); well-posed for any mask
-//   temporal      a Kalman filter over the basis' linear dynamics: each frame
-//                 predicts from the past and corrects with what is observed
-//                 now, so a hidden part follows both its last seen value and
-//                 the parts still in view; causal
+//   temporal      a Kalman filter over linear dynamics: each frame predicts
+//                 from the past and corrects with what is observed now, so a
+//                 hidden part follows both its last seen value and the parts
+//                 still in view; causal. The dynamics are the basis', merged
+//                 with the person's own as they are learnt online from the
+//                 fully observed frames (learnDynamics)
 // `adaptive` (any method but paper/least-squares) also learns the tracked
 // person's own mean and covariance, in fixed memory, from the frames where
 // every parameter was observed.
 //
-// Each call returns a confidence: the mean posterior variance of the hidden
-// parameters under the method's model. Nothing allocates; the cost is
+// Each call returns a confidence: the mean variance of the hidden
+// parameters' error under the method's model (the posterior variance; for
+// paper and least-squares that of their linear estimate under the training
+// Gaussian). Nothing allocates; the cost is
 // bounded by a few m×m factorisations per frame.
 
 #include <Eigen/Cholesky>
@@ -60,6 +64,14 @@ struct CompletionOptions {
     // person's own; older frames of the person fade with this half-life.
     double adaptivePriorFrames = 300.0;
     double adaptiveHalfLifeFrames = 3000.0;
+    // temporal: also learn the person's own dynamics (A, Q) from
+    // consecutive fully observed frames, merged with the basis' (which count
+    // as dynamicsPriorFrames pairs) and refitted every 30 pairs; the
+    // person's pairs fade with dynamicsHalfLifeFrames. Chosen on a
+    // validation split carved from the training data (docs/completion.md).
+    bool learnDynamics = true;
+    double dynamicsPriorFrames = 300.0;
+    double dynamicsHalfLifeFrames = 100.0;
 };
 
 struct Completion {
@@ -73,7 +85,11 @@ public:
     // Forgets the temporal state and what adaptation learnt.
     void reset();
     // Forgets the temporal state only (a new clip of the same person).
-    void restartTemporal() { haveState_ = false; }
+    void restartTemporal()
+    {
+        haveState_ = false;
+        havePreviousFull_ = false;
+    }
 
     // Replaces the hidden entries of x (mask.observed false) by their
     // estimate; observed entries are kept. dt is the time since the previous
@@ -90,6 +106,7 @@ private:
     Status completeTemporal(PostureVector &x, const PostureMask &mask, double dt, Completion &result);
     void adapt(const PostureVector &x, const PostureMask &mask);
     void refreshModel();
+    void refreshDynamics();
 
     const EigenBasis *basis_ = nullptr;
     CompletionOptions options_;
@@ -101,9 +118,16 @@ private:
     PostureMatrix covariance_;
     int framesSinceRefresh_ = 0;  // adapted frames not yet in the model
     MomentAccumulator personal_;
+    PairAccumulator personalPairs_;  // consecutive fully observed frames
+    int pairsSinceRefresh_ = 0;
+    PostureVector previousFull_;
+    bool havePreviousFull_ = false;
 
-    // The dynamics in use (the basis' A with options.meanReversion).
+    // The dynamics in use (the basis' A, or the person's, with
+    // options.meanReversion) and their innovation covariance.
     PostureMatrix dynamics_;
+    PostureMatrix innovation_;
+    PostureVector dynamicsCentre_;
 
     // Temporal state: the filtered posture and its covariance.
     bool haveState_ = false;
@@ -114,6 +138,7 @@ private:
     PostureMatrix scratchA_;
     PostureMatrix scratchB_;
     PostureMatrix scratchC_;
+    PostureMatrix scratchD_;
     PostureVector scratchV_;
     PostureVector scratchW_;
     int indexObserved_[kMaxPostureParams] = {};

@@ -55,6 +55,8 @@ public:
 
     void add(const PostureVector &now, const PostureVector &before);
     Status merge(const PairAccumulator &other);
+    // As MomentAccumulator::decay.
+    void decay(double factor);
 
     const PostureVector &meanNow() const { return meanNow_; }
     const PostureVector &meanBefore() const { return meanBefore_; }

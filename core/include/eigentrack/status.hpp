@@ -37,7 +37,9 @@ private:
 template <typename T>
 class [[nodiscard]] Expected {
 public:
+    // cppcheck-suppress noExplicitConstructor ; implicit by design: `return value;`
     Expected(T value) : value_(std::move(value)) {}          // NOLINT: implicit by design
+    // cppcheck-suppress noExplicitConstructor ; implicit by design: `return status;`
     Expected(Status status) : status_(std::move(status)) {}  // NOLINT: implicit by design
 
     bool isOk() const { return status_.isOk(); }

@@ -20,6 +20,11 @@ namespace eigentrack {
 
 enum class Y4mColour { Mono, Yuv420, Yuv422, Yuv444 };
 
+// Longest stream header tag that is interpreted (W, H, F, I, C); A and X
+// tags are skipped unread, and the whole header line is bounded by
+// kMaxLineLength. Both are ERANGE errors naming the capacity.
+inline constexpr int kMaxY4mTagLength = 64;
+
 // Size of each chroma plane (0 × 0 for mono); odd sizes round up.
 void y4mChromaSize(Y4mColour colour, int width, int height, int &chromaWidth, int &chromaHeight);
 

@@ -10,7 +10,13 @@
 
 namespace eigentrack::firmware {
 
+// String values, in bytes with the terminating NUL: paths and the source,
+// the VMC host, a completion method, a tracker preset. Longer values are
+// ERANGE errors naming the capacity.
 inline constexpr int kMaxConfigString = 256;
+inline constexpr int kMaxConfigHost = 64;
+inline constexpr int kMaxConfigMethod = 32;
+inline constexpr int kMaxConfigPreset = 16;
 
 struct DaemonConfig {
     char source[kMaxConfigString] = {};  // v4l2:/dev/video0 | libcamera:0 | file:clip.y4m
@@ -28,13 +34,13 @@ struct DaemonConfig {
         int initFrame = 0;
         char shape[kMaxConfigString] = {};  // "": capsules from the bone lengths
         char basis[kMaxConfigString] = "builtin";  // "builtin", a .etb file, or "": no completion
-        char completion[32] = {};  // "": temporal (paper with tracker.preset paper)
+        char completion[kMaxConfigMethod] = {};  // "": temporal (paper with tracker.preset paper)
         bool adaptive = false;
         double shrinkage = 0.0;
         double priorWeight = 0.0;
     } model;
     struct Tracker {
-        char preset[16] = "default";  // default | paper
+        char preset[kMaxConfigPreset] = "default";  // default | paper
         int features = 0;             // 0: the preset's
         int levels = 0;
         char fixed[kMaxConfigString] = {};  // comma-separated joints kept at the initial pose
@@ -45,7 +51,7 @@ struct DaemonConfig {
         bool jsonPose = true;               // BVH channels in each frame's line
         char bvh[kMaxConfigString] = {};    // "": no recording
         int bvhFlushFrames = 30;
-        char vmcHost[64] = "127.0.0.1";
+        char vmcHost[kMaxConfigHost] = "127.0.0.1";
         int vmcPort = 39539;                // 0: no VMC stream
         double statsSeconds = 5.0;
     } output;

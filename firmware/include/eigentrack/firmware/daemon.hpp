@@ -4,18 +4,22 @@
 //
 //   capture   the newest frame the source has (older ones are skipped and
 //             counted); a source that fails is closed and reopened with
-//             exponential backoff while the output says so;
+//             exponential backoff; a frame of the wrong size, a duplicate
+//             or one that goes back in time is discarded, a gap or a late
+//             frame is noted (hal::FrameOrderCheck);
 //   track,    the core's PostureTracker: the gradient tracker, then the
 //   complete  posture eigenbasis for the joints the image does not show
 //             (when a basis is configured), as `eigentrack track` does;
 //             a pose that is not finite, a residual or a root step beyond
 //             the configured bounds is divergence: the tracker restarts
-//             from the last good pose on the current frame;
+//             from the last good pose, on this frame and again on the next;
 //   emit      a JSON line, a BVH frame (flushed every few frames so that
 //             the file is complete after a crash, closed with its frame
 //             count on SIGINT/SIGTERM), a VMC bundle over UDP (never blocks).
 // Every few seconds a stats line: frame rate, latency from capture to
-// output, skips, drops, faults, tracker health.
+// output, skips, drops, faults, tracker health. Each fault is reported once
+// per occurrence: one line when it starts, one when it clears
+// (kFaultClearFrames good frames later), not one per frame.
 //
 // The object owns every buffer (5.3 MiB at 640 × 480): make it
 // static. Nothing allocates after setUp() (tests/firmware_allocation_test).
@@ -30,6 +34,7 @@
 #include "eigentrack/firmware/vmc_sender.hpp"
 #include "eigentrack/gradient_tracker.hpp"
 #include "eigentrack/hal/any_source.hpp"
+#include "eigentrack/hal/frame_order.hpp"
 #include "eigentrack/posture_tracker.hpp"
 
 namespace eigentrack::firmware {
@@ -44,10 +49,43 @@ struct DaemonStats {
     long long reopened = 0;      // successful reopenings
     long long divergences = 0;   // resets to the last good pose
     long long lostFrames = 0;    // frames the tracker reported as lost
+    long long wrongSize = 0;     // frames discarded: not the camera's size
+    long long duplicates = 0;    // frames discarded: delivered twice
+    long long outOfOrder = 0;    // frames discarded: not after the previous one in time
+    long long gaps = 0;          // frames that follow a gap in the sequence numbers
+    long long lateFrames = 0;    // frames older than kLateFrameMs when they arrived
 };
+
+// The faults the loop reports, each once per occurrence.
+enum class Fault {
+    SourceLost,    // the source failed; cleared when it has been reopened
+    CorruptFrame,  // a frame the source reported as damaged (-EBADMSG)
+    WrongSize,     // a frame whose size is not the camera's
+    FramesDropped, // a gap in the sequence numbers
+    Renumbered,    // the sequence numbers stopped counting or started again
+    Duplicate,     // a frame delivered twice
+    OutOfOrder,    // a frame not after the previous one in time
+    LateFrame,     // a frame that arrived long after its capture
+    Diverged,      // the tracker diverged (DaemonStats::divergences)
+    TrackingLost,  // the tracker reports the person lost
+    Count
+};
+const char *faultName(Fault fault);
 
 class Daemon {
 public:
+    // A fault clears after this many frames in a row without it.
+    static constexpr int kFaultClearFrames = 10;
+    // A frame that arrives later than this after its capture is late.
+    static constexpr int kLateFrameMs = 250;
+    // Divergence: the silhouette IoU falls below the tracker's loss bound
+    // (TrackerConfig::lostOverlap) in one frame from at least this many
+    // times that bound.
+    static constexpr double kCollapseFrom = 3.0;
+
+    // Tests: the system calls behind a `v4l2:` source (a fake device).
+    // Call before setUp().
+    void setDeviceOps(const hal::DeviceOps &ops) { deviceOps_ = ops; }
     // Loads the model files, opens the outputs and the source. A camera
     // that cannot be opened yet is retried by step(); a file that cannot be
     // opened is an error.
@@ -65,6 +103,9 @@ public:
     const Pose &pose() const { return posture_.pose(); }
     const VmcSender &vmc() const { return vmc_; }
     const Skeleton &skeleton() const { return skeleton_; }
+    bool faultActive(Fault fault) const { return faults_[static_cast<int>(fault)].active; }
+    // The wait before the next reopening (0 while the source is open).
+    int reopenDelayMs() const { return sourceOpen_ ? 0 : reopenDelayMs_; }
 
 private:
     Status loadModel();
@@ -73,9 +114,15 @@ private:
     Status openSource();
     void sourceFailed(const Status &status);
     Status reopenWhenDue();
-    Status trackFrame(const hal::Frame &frame, bool &diverged);
+    bool acceptFrame(const hal::Frame &frame);
+    void corruptFrame(const Status &status);
+    Status trackFrame(const hal::Frame &frame);
     Status emitFrame(const hal::Frame &frame, long long skipped);
-    bool divergence(const PostureFrame &result, const char *&reason) const;
+    bool divergence(const PostureFrame &result, char *reason, int capacity) const;
+    void raiseFault(Fault fault, const char *format, ...) __attribute__((format(printf, 3, 4)));
+    void clearFault(Fault fault);
+    Status takeFrame();
+    void endTurn(bool emitted);
     void writeStats(bool final);
     void writeEvent(const char *event, const char *key, const char *text);
     Status writeLine(const char *text, std::size_t length);
@@ -97,7 +144,11 @@ private:
 
     GradientTracker tracker_;
     PostureTracker posture_;
+    hal::DeviceOps deviceOps_ = hal::systemDeviceOps();
     hal::AnySource source_;
+    hal::FrameOrderCheck order_;
+    long long uncheckedFrames_ = 0;  // consumed since the last order check (skipped, corrupt, wrong size)
+    bool emitted_ = false;           // in this turn of the loop
     bool running_ = false;  // setUp() succeeded
     bool sourceOpen_ = false;
     bool needsInitialize_ = true;
@@ -106,10 +157,20 @@ private:
     long long reopenAttempts_ = 0;
 
     Pose lastGoodPose_;
+    double lastGoodOverlap_ = 0;  // silhouette IoU of the last good frame
     PostureFrame result_;
     WorldPose world_;
     double channels_[kMaxChannels] = {};
     double reference_[kMaxChannels] = {};
+
+    // Faults: active since its start line, and frames since it last occurred.
+    struct FaultState {
+        bool active = false;
+        bool raised = false;  // in this turn of the loop
+        long long occurrences = 0;
+        long long cleanFrames = 0;
+    };
+    FaultState faults_[static_cast<int>(Fault::Count)];
 
     // Outputs.
     std::FILE *json_ = nullptr;

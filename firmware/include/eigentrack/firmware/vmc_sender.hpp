@@ -38,7 +38,8 @@ int chooseBoneTable(const Skeleton &skeleton, int &mapped);
 struct VmcStats {
     long long packets = 0;
     long long dropped = 0;  // EAGAIN/ENOBUFS: the socket buffer was full
-    long long failed = 0;   // other send errors (no route, refused)
+    long long failed = 0;   // other send errors (no route, refused), and frames not sent because
+                            // a position is beyond a float (lastError ERANGE)
     int lastError = 0;
 };
 
@@ -57,7 +58,8 @@ public:
 
     // Encodes and sends one frame; never blocks. Fails only when the packet
     // does not fit kMaxVmcPacket (a skeleton problem, found at the first
-    // frame); send errors are counted in stats().
+    // frame); send errors, and frames with a position or rotation that a
+    // float32 cannot carry (not sent), are counted in stats().
     Status send(const WorldPose &world, double seconds);
     // Just /VMC/Ext/OK 0: the receiver should know that tracking stopped.
     void sendNotTracking();
@@ -65,7 +67,7 @@ public:
     const VmcStats &stats() const { return stats_; }
     int mappedBones() const { return mappedCount_; }
     const std::uint8_t *lastPacket() const { return packet_; }
-    int lastPacketSize() const { return packetSize_; }
+    int lastPacketSize() const { return packetSize_; }  // 0 when the last frame was not sent
 
 private:
     void transmit(int size);

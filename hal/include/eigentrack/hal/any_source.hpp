@@ -21,8 +21,10 @@ public:
     AnySource &operator=(const AnySource &) = delete;
 
     // Builds (does not open) the source the spec names; fileOptions apply
-    // to `file:`. Fails for `libcamera:` in a build without libcamera.
-    Status create(const SourceSpec &spec, const Y4mSourceOptions &fileOptions);
+    // to `file:`, deviceOps to `v4l2:` (tests put a fake device there).
+    // Fails for `libcamera:` in a build without libcamera.
+    Status create(const SourceSpec &spec, const Y4mSourceOptions &fileOptions,
+                  const DeviceOps &deviceOps = systemDeviceOps());
     void reset();
 
     FrameSource *get() { return source_; }

@@ -8,7 +8,10 @@
 // part of the contract, because the caller acts on them:
 //   -ETIMEDOUT  no frame within the timeout (wait again);
 //   -ENODATA    a recorded source has no more frames (isEndOfStream());
-//   -ENODEV     the device has gone (unplugged): close and reopen later.
+//   -ENODEV     the device has gone (unplugged): close and reopen later;
+//   -EBADMSG    one frame was corrupt (flagged by the driver, short, or a
+//               damaged record in a file) and has been skipped; the stream
+//               goes on, the next wait delivers the frame after it.
 // Anything else is a failure whose message names the device and the call.
 
 #include <cstdint>
@@ -40,10 +43,34 @@ struct Frame {
 struct SourceStats {
     long long frames = 0;          // delivered by waitFrame
     long long dropped = 0;         // missing from the sequence numbers
-    long long errorFrames = 0;     // delivered by the device flagged as corrupt, skipped
+    long long errorFrames = 0;     // corrupt (flagged, short, damaged in the file), skipped: each one -EBADMSG
     long long timeouts = 0;        // waits (timeout > 0) that timed out
     long long wouldBlock = 0;      // EAGAIN from a ready device (spurious wake-ups)
     long long interrupted = 0;     // EINTR, retried
+};
+
+// Counts the frames missing from a source's sequence numbers. Only a
+// forward step counts and moves the reference, so a number that repeats or
+// goes back (a frame delivered twice, or out of order) is no drop and
+// causes none; the cost is that a driver restarting its count mid-stream
+// shows no drops until it passes its old number.
+class SequenceGaps {
+public:
+    void reset() { have_ = false; }
+    // The frames missing just before this one.
+    std::uint32_t next(std::uint32_t sequence)
+    {
+        const std::uint32_t step = sequence - last_;  // unsigned: the counter may wrap
+        if (have_ && (step == 0 || step >= 0x80000000u)) return 0;
+        const bool had = have_;
+        have_ = true;
+        last_ = sequence;
+        return had ? step - 1 : 0;
+    }
+
+private:
+    bool have_ = false;
+    std::uint32_t last_ = 0;
 };
 
 class FrameSource {
@@ -74,8 +101,10 @@ public:
 
 // The newest frame available: waits up to timeoutMs for one, then takes
 // every further frame that is already there, releasing the older ones.
-// skipped counts the frames released unseen.
-Expected<Frame> waitNewestFrame(FrameSource &source, int timeoutMs, long long &skipped);
+// skipped counts the frames released unseen. A corrupt frame met after the
+// first one ends the search; when corrupt is given, it receives that
+// frame's -EBADMSG (and stays ok otherwise), so that it can be reported.
+Expected<Frame> waitNewestFrame(FrameSource &source, int timeoutMs, long long &skipped, Status *corrupt = nullptr);
 
 inline bool isTimeout(const Status &status)
 {
@@ -85,6 +114,11 @@ inline bool isTimeout(const Status &status)
 inline bool isDeviceGone(const Status &status)
 {
     return status.code() == -ENODEV;
+}
+
+inline bool isCorruptFrame(const Status &status)
+{
+    return status.code() == -EBADMSG;
 }
 
 // CLOCK_MONOTONIC now, in nanoseconds.

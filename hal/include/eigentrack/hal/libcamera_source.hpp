@@ -55,8 +55,7 @@ private:
     int height_ = 0;
     double fps_ = 0;
     bool packed_ = false;
-    bool haveSequence_ = false;
-    std::uint32_t lastSequence_ = 0;
+    SequenceGaps sequenceGaps_;
     LumaCopies copies_;
     SourceStats stats_;
 };

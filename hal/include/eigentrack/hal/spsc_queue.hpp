@@ -10,6 +10,7 @@
 namespace eigentrack::hal {
 
 template <typename T, std::size_t Capacity>
+// cppcheck-suppress noConstructor ; head_ and tail_ are initialised; a slot is written before it is read
 class SpscQueue {
     static_assert(Capacity >= 2 && (Capacity & (Capacity - 1)) == 0, "Capacity must be a power of two");
 

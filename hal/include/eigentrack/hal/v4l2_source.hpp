@@ -8,8 +8,10 @@
 // device's buffer queued again right away). Single-planar capture only.
 // The rate is asked for with VIDIOC_S_PARM. kBuffers buffers are mapped at
 // open(); waitFrame polls with the timeout, retries EINTR, counts EAGAIN,
-// timeouts, frames flagged V4L2_BUF_FLAG_ERROR (skipped) and gaps in the
-// driver's sequence numbers (drops). A device that has gone reports -ENODEV.
+// timeouts, frames flagged V4L2_BUF_FLAG_ERROR or shorter than the format
+// (each skipped, requeued and reported as -EBADMSG naming the sizes) and
+// gaps in the driver's sequence numbers (drops). A device that has gone
+// reports -ENODEV.
 
 #include <cstdint>
 
@@ -78,8 +80,7 @@ private:
     PackedFormat packedFormat_ = PackedFormat::Yuyv;
     Buffer buffers_[kBuffers];
     int bufferCount_ = 0;
-    bool haveSequence_ = false;
-    std::uint32_t lastSequence_ = 0;
+    SequenceGaps sequenceGaps_;
     bool monotonicTimestamps_ = true;
     // Packed formats: luma copies (Frame::slot is kBuffers + the copy's index).
     LumaCopies copies_;

@@ -8,6 +8,13 @@
 // frame is ready whenever the previous one has been released, so nothing is
 // ever dropped. With looping, the end of the file starts it again and the
 // sequence numbers go on.
+//
+// A damaged frame (a bad FRAME marker, a header without its end, a frame
+// cut short) is reported as -EBADMSG with the reader's message, which names
+// the file, the frame and the byte, and counted in errorFrames; in a
+// seekable file the next wait goes on with the frame after it (frames have
+// a fixed size). In a pipe there is no way to find the next frame: the
+// reader's error is returned as it is, and the stream is over.
 
 #include "eigentrack/hal/frame_source.hpp"
 #include "eigentrack/y4m.hpp"
@@ -44,6 +51,7 @@ public:
 
 private:
     Status readInto(int slot);
+    Status skipDamagedFrame(const Status &damage);
     int freeSlot() const;
 
     const char *path_;
@@ -56,6 +64,7 @@ private:
     std::int64_t periodNs_ = 0;
     long long next_ = 0;  // sequence number of the next frame to deliver
     int fileFrames_ = -1; // frames in the file (-1: not seekable)
+    bool exhausted_ = false;  // positioned past the last whole frame
     SourceStats stats_;
 };
 

@@ -59,8 +59,12 @@ struct DecisionAgreement {
 };
 
 // Over the joints that have capsules (occlusion.json judges only those).
+// The tracker leaves a joint to the completion only when nothing at or
+// below it shows (docs/tracker.md), so a joint counts as hidden in the
+// truth when it and every joint with capsules below it are hidden.
 // Frame 0 (the initialisation, decided by nobody) is left out.
 DecisionAgreement compareDecisions(const TrackerDecisions &decisions, const OcclusionTruth &occlusion,
-                                   const BodyShape &shape, const OcclusionScoreOptions &options);
+                                   const Skeleton &skeleton, const BodyShape &shape,
+                                   const OcclusionScoreOptions &options);
 
 }  // namespace eigentrack::host
