@@ -62,7 +62,9 @@ TEST(EigenBasis, RecoversTheEigenvaluesAndSubspaceOfAKnownCovariance)
     for (int j = 0; j < kM; ++j) {
         EXPECT_NEAR(basis->eigenvalues()[j], g.lambda[j], 0.04 * g.lambda[j]) << j;
         // Well-separated eigenvalues: each eigenvector within a few degrees.
-        if (j < 3) EXPECT_GT(std::fabs(basis->eigenvectors().col(j).dot(g.v.col(j))), 0.995) << j;
+        if (j < 3) {
+            EXPECT_GT(std::fabs(basis->eigenvectors().col(j).dot(g.v.col(j))), 0.995) << j;
+        }
     }
     EXPECT_LT((basis->mean() - g.mean).cwiseAbs().maxCoeff(), 0.02);
     // 0.97 of the total 0.878: λ1..λ5 give 0.86/0.878 = 0.979, λ1..λ4 0.955.
