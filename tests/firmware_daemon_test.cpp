@@ -173,7 +173,7 @@ TEST_F(FirmwareDaemon, WritesTheBvhOfTheTrackToolFrameForFrameAndStreamsVmc)
     EXPECT_EQ(readText(stem + ".bvh"), readText(*dir_ + "/tracked.bvh"));  // the same bytes, even
 
     const std::vector<std::string> log = lines(stem + ".jsonl");
-    EXPECT_EQ(countContaining(log, "\"frame\":"), kFrames);
+    EXPECT_EQ(countContaining(log, "{\"frame\":"), kFrames);
     EXPECT_EQ(log.front().rfind("{\"event\":\"start\"", 0), 0u) << log.front();
     EXPECT_NE(log.back().find("\"event\":\"stop\""), std::string::npos) << log.back();
     EXPECT_EQ(countContaining(log, "\"skipped\":0,\"features\""), kFrames);  // unpaced: nothing skipped
@@ -208,12 +208,13 @@ TEST_F(FirmwareDaemon, SigtermLeavesACompleteBvh)
                                     "output.json=" + stem + ".jsonl", "output.vmc_port=0"}),
                             stem + ".out", stem + ".err");
     // Paced at 30 fps: wait for a few frames, then stop it as systemd does.
-    for (int i = 0; i < 200 && countContaining(lines(stem + ".jsonl"), "\"frame\":") < 10; ++i)
+    for (int i = 0; i < 200 && countContaining(lines(stem + ".jsonl"), "{\"frame\":") < 10; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
     kill(pid, SIGTERM);
     ASSERT_EQ(waitExit(pid), 0) << readText(stem + ".err");
     const std::vector<std::string> log = lines(stem + ".jsonl");
-    const int frames = countContaining(log, "\"frame\":");
+    // Frame lines only: a fault event (a late frame on a slow machine) names a frame too.
+    const int frames = countContaining(log, "{\"frame\":");
     EXPECT_GE(frames, 10);
     EXPECT_NE(log.back().find("\"reason\":\"stopped by a signal\""), std::string::npos) << log.back();
     const Motion recorded = readBvh(stem + ".bvh");
