@@ -26,7 +26,7 @@ void BackgroundModel::initialize(const ImageView<const float> &frame, const Imag
         for (int x = 0; x < width_; ++x) {
             last_[row + x] = static_cast<std::uint8_t>(std::clamp(in[x] + 0.5f, 0.0f, 255.0f));
             still_[row + x] = 0;
-            mean_[row + x] = m[x] ? kUnseen : static_cast<std::uint16_t>(in[x] * kScale + 0.5f);
+            mean_[row + x] = m[x] ? kUnseen : static_cast<std::uint16_t>(std::lround(in[x] * kScale));
         }
     }
 }
@@ -190,7 +190,7 @@ void rasterizeBodyMask(const BodyModel &body, float marginPx, ImageView<std::uin
             if (left > x1) continue;
             int right = x1;
             while (right > left && !inside(right, y)) --right;
-            std::memset(mask.row(y) + left, 255, static_cast<std::size_t>(right - left + 1));
+            std::memset(mask.row(y) + left, 255, static_cast<std::size_t>(right - left) + 1);
         }
     }
 }

@@ -63,7 +63,7 @@ public:
     Status u8(std::uint8_t &v, const char *what) { return read(&v, 1, what); }
     Status u32(std::uint32_t &v, const char *what)
     {
-        std::uint8_t b[4];
+        std::uint8_t b[4] = {};
         ET_TRY(read(b, 4, what));
         v = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<std::uint32_t>(b[3]) << 24);
         return Status::ok();
@@ -448,7 +448,7 @@ Status writeBasisHeader(const EigenBasis &basis, const char *path, const char *s
         writeEscaped(f, basis.jointName(i));
     }
     std::fprintf(f, "\n};\n\n");
-    double references[4 * kMaxPostureJoints];
+    double references[4 * kMaxPostureJoints] = {};
     for (int i = 0; i < joints; ++i) {
         const Eigen::Quaterniond &q = basis.reference(i);
         references[4 * i] = q.w();

@@ -1,5 +1,6 @@
 #include "eigentrack/pyramid.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace eigentrack {
@@ -105,8 +106,9 @@ void Pyramid::convertLevel0(const ImageView<const std::uint8_t> &luma)
 
 void Pyramid::presmoothLevel0(const ImageView<const std::uint8_t> &luma, float sigma)
 {
-    int radius = static_cast<int>(std::ceil(3.0f * sigma));
-    if (radius > kMaxPresmoothRadius) radius = kMaxPresmoothRadius;
+    // build() passes 0 < sigma <= kMaxPresmoothSigma; at least one tap on
+    // each side, so that every weight the blur reads is set.
+    const int radius = std::clamp(static_cast<int>(std::ceil(3.0f * sigma)), 1, kMaxPresmoothRadius);
     float weights[kMaxPresmoothRadius + 1];
     float sum = 0.0f;
     for (int i = 0; i <= radius; ++i) {

@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -205,7 +206,7 @@ Status LibcameraSource::open(const SourceSettings &settings)
     fps_ = 0;
     const lc::ControlInfoMap &controls = d.camera->controls();
     if (settings.fps > 0 && controls.find(&lc::controls::FrameDurationLimits) != controls.end()) {
-        d.frameDurationUs = static_cast<std::int64_t>(1e6 / settings.fps + 0.5);
+        d.frameDurationUs = std::llround(1e6 / settings.fps);
         fps_ = settings.fps;
     }
     return Status::ok();

@@ -2,6 +2,8 @@
 
 #include <time.h>
 
+#include <cmath>
+
 namespace eigentrack::hal {
 
 namespace {
@@ -25,7 +27,7 @@ Status Y4mSource::open(const SourceSettings &)
         return Status::error(EINVAL, "%s: frame rate %d:%d cannot pace frames", path_, reader_.frameRateNum(),
                              reader_.frameRateDen());
     for (auto &buffer : buffers_) ET_TRY(buffer.resize(reader_.width(), reader_.height()));
-    periodNs_ = static_cast<std::int64_t>(1e9 * reader_.frameRateDen() / reader_.frameRateNum() + 0.5);
+    periodNs_ = std::llround(1e9 * reader_.frameRateDen() / reader_.frameRateNum());
     fileFrames_ = reader_.frameCount();
     exhausted_ = false;
     if (options_.loop && fileFrames_ == 0) return Status::error(EINVAL, "%s: no frames to loop over", path_);

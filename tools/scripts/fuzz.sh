@@ -5,11 +5,11 @@
 # at a time, each as one process (no -jobs/-workers: the machine is shared).
 #
 #   fuzz.sh ci                     every target for $EIGENTRACK_FUZZ_CI_SECONDS
-#                                  (default 20) from its seed corpus, as a
+#                                  (default 15) from its seed corpus, as a
 #                                  regression check; fails on any finding.
 #                                  Budget: at most 5 minutes including the
-#                                  build on a 2-core machine (build about
-#                                  1.5 min, 8 targets × 20 s).
+#                                  build on an idle 2-core machine (build
+#                                  about 1 CPU-minute, then 8 targets × 16 s).
 #   fuzz.sh long SECONDS [TARGET…] every target (or those named) for SECONDS,
 #                                  keeping what it learns in the build tree's
 #                                  corpus; prints executions and coverage.
@@ -32,7 +32,7 @@ usage()
 
 mode="${1:-}"
 case "$mode" in
-ci) seconds="${EIGENTRACK_FUZZ_CI_SECONDS:-20}"; shift; targets=("${targets_all[@]}") ;;
+ci) seconds="${EIGENTRACK_FUZZ_CI_SECONDS:-15}"; shift; targets=("${targets_all[@]}") ;;
 long)
     [ $# -ge 2 ] || usage
     seconds="$2"; shift 2

@@ -65,26 +65,37 @@ if [ ${#sources[@]} -eq 0 ]; then
     exit 1
 fi
 
-# Prints the findings of a report ("path:line:col: severity: text [check]")
-# that are not in an excluded file, with paths relative to the root, once each.
+# Prints the findings of reports ("path:line:col: severity: text [check]")
+# that are not in an excluded file, with paths relative to the root, once
+# each. A report named after its translation unit (clang-tidy/<tu>.log)
+# charges the findings it has outside the tree (an analyzer path that ends
+# in an Eigen header) to that unit.
 findings() {
-    local report="$1"
-    python3 - "$report" "$root" "${excluded[@]}" <<'EOF'
+    python3 - "$root" "${#excluded[@]}" "${excluded[@]}" "$@" <<'EOF'
 import os, re, sys
-report, root, excluded = sys.argv[1], sys.argv[2], set(sys.argv[3:])
-finding = re.compile(r"^(?P<path>[^:\s][^:]*):(?P<line>\d+):(?:\d+:)? (?:warning|error|style|performance|portability|information): .*\[[^\]]+\]$")
+root, count = sys.argv[1], int(sys.argv[2])
+excluded, reports = set(sys.argv[3:3 + count]), sys.argv[3 + count:]
+units = {path.replace("/", "_") + ".log" for path in excluded}
+finding = re.compile(r"^(?P<path>[^:\s][^:]*):(?P<line>\d+):(?:\d+:)? "
+                     r"(?:warning|error|style|performance|portability|information): .*\[[^\]]+\]$")
 seen = []
-for line in open(report, errors="replace"):
-    line = line.rstrip("\n")
-    m = finding.match(line)
-    if not m:
-        continue
-    path = os.path.relpath(os.path.join(root, m["path"]), root)
-    if path in excluded:
-        continue
-    line = path + line[len(m["path"]):]
-    if line not in seen:
-        seen.append(line)
+for report in reports:
+    unit_excluded = os.path.basename(report) in units
+    for line in open(report, errors="replace"):
+        line = line.rstrip("\n")
+        m = finding.match(line)
+        if not m:
+            continue
+        path = os.path.normpath(os.path.join(root, m["path"]))
+        if path.startswith(root + "/"):
+            path = os.path.relpath(path, root)
+            if path in excluded:
+                continue
+        elif unit_excluded:
+            continue
+        line = path + line[len(m["path"]):]
+        if line not in seen:
+            seen.append(line)
 print("\n".join(seen), end="\n" if seen else "")
 EOF
 }
@@ -104,7 +115,7 @@ run_clang_tidy() {
     ' _ "$logs" {} "$build")
     cat "$logs"/*.log >"$report"
     local found broken
-    found="$(findings "$report")"
+    found="$(findings "$logs"/*.log)"
     broken="$(grep -L -E '^[^:]+:[0-9]+:[0-9]+: (warning|error): ' "$logs"/*.log | xargs -r grep -l 'clang-tidy exit status' || true)"
     if [ -n "$found" ]; then
         echo "$found"
