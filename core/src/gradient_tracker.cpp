@@ -17,6 +17,10 @@ float medianOf(float *values, int n)
     return values[n / 2];
 }
 
+// The level-0 pixel under the centre of pixel x of a pyramid level:
+// round(fromLevel(x, level)) in integers, so no float rounding near a border.
+constexpr int levelZeroPixel(int x, int level) { return (x << level) + ((1 << level) >> 1); }
+
 }  // namespace
 
 TrackerConfig TrackerConfig::paper()
@@ -294,7 +298,7 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
     // A limb thinner than a couple of pixels at this level is a blend of
     // body and background there: it says where the background is, not where
     // the limb went.
-    bool thick[kMaxCapsules];
+    bool thick[kMaxCapsules] = {};
     for (int c = 0; c < shape_.count; ++c) {
         Eigen::Vector2d a, b;
         double radiusPx;
@@ -548,14 +552,12 @@ int GradientTracker::buildAttractionRows(int level)
               y1 = std::min(fg.height - 1, static_cast<int>(std::ceil(maxY + range)));
     for (int y = y0; y <= y1; ++y) {
         const std::uint8_t *row = fg.row(y);
-        const int my = std::clamp(static_cast<int>(Pyramid::fromLevel(static_cast<float>(y), level) + 0.5f), 0,
-                                  camera_.height - 1);
+        const int my = std::min(levelZeroPixel(y, level), camera_.height - 1);
         const int gy = std::min(y / cell, gridHeight - 1);
         for (int x = x0; x <= x1; ++x) {
             if (row[x] == kForegroundUnknown || row[x] < kForegroundOne / 2) continue;
             // Coverage from the level-0 mask at this pixel's centre.
-            const int mx = std::clamp(static_cast<int>(Pyramid::fromLevel(static_cast<float>(x), level) + 0.5f), 0,
-                                      camera_.width - 1);
+            const int mx = std::min(levelZeroPixel(x, level), camera_.width - 1);
             if (mask_.at(mx, my) || inOccluder(mx, my)) continue;
             const int gx = std::min(x / cell, gridWidth - 1);
             int best = -1;
@@ -772,7 +774,7 @@ void GradientTracker::rememberFrame(bool keyframe)
         Eigen::Vector2d uv;
         camera_.project(pc, uv);
         bool ok = true;
-        float values[kMaxPyramidLevels];
+        float values[kMaxPyramidLevels] = {};
         for (int k = 0; k < pyramid_.levelCount() && ok; ++k) {
             float gx = 0, gy = 0;
             ok = sampleWithGradient(pyramid_.level(k), Pyramid::toLevel(static_cast<float>(uv.x()), k),
@@ -815,9 +817,11 @@ void GradientTracker::assessSegments(TrackResult &result)
         // A mismatch on the background is the tracker's error, not a cover.
         Eigen::Vector2d uv;
         if (!camera_.project(camera_.toCamera(pointWorld_[i].cast<double>()), uv)) continue;
-        const int x = static_cast<int>(uv.x() + 0.5), y = static_cast<int>(uv.y() + 0.5);
+        // lround, not a cast of +0.5: a point half a pixel left of the image
+        // must not land on column 0.
+        const long x = std::lround(uv.x()), y = std::lround(uv.y());
         if (x < 0 || y < 0 || x >= fg.width || y >= fg.height) continue;
-        const std::uint8_t f = fg.at(x, y);
+        const std::uint8_t f = fg.at(static_cast<int>(x), static_cast<int>(y));
         if (f == kForegroundUnknown || f < kForegroundOne / 2) continue;
         ++covered[c];
         if (config_.detectOcclusion && config_.occluderMemoryFrames > 0) markOccluder(uv.x(), uv.y());
@@ -832,6 +836,7 @@ void GradientTracker::assessSegments(TrackResult &result)
         float share = -1.0f;
         const bool outOfSight = visibleCount_[c] < config_.minObservedPoints &&
                                 visibleCount_[c] < config_.minVisibleShare * facingCount_[c];
+        // NOLINTNEXTLINE(bugprone-branch-clone): the same verdict as "back in view" below, for another reason.
         if (!config_.detectOcclusion) {
             capsuleObserved_[c] = true;
         } else if (outOfSight) {

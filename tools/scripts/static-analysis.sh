@@ -20,18 +20,9 @@ case "$what" in
     *) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 2 ;;
 esac
 
-# TEMPORARY: files being rewritten (the tracker and the posture completion,
-# issue 7's lead); their findings are listed in docs/static-analysis.md.
-# They are analysed like every other file, but their findings do not fail
-# the run. Empty this list once they are clean.
-excluded=(
-    core/src/gradient_tracker.cpp
-    core/include/eigentrack/gradient_tracker.hpp
-    core/src/posture_completion.cpp
-    core/include/eigentrack/posture_completion.hpp
-    core/src/posture_tracker.cpp
-    core/src/tracking_setup.cpp
-)
+# Files whose findings do not fail the run (analysed and reported all the
+# same). Empty: every file of core/, hal/ and firmware/ is held to the checks.
+excluded=()
 
 packages=(clang-tidy cppcheck cmake g++ libeigen3-dev libgtest-dev)
 missing=()
