@@ -379,6 +379,28 @@ TEST(Y4mReader, SeeksByArithmetic)
     }
 }
 
+TEST(Y4mReader, RefusesToSeekOnceAFrameHeaderDiffersInLength)
+{
+    // Frame 1 carries a parameter ("FRAME Ixyz\n"), so the frames after it
+    // are no longer where arithmetic from the first header puts them.
+    std::string stream = makeStream("YUV4MPEG2 W4 H2 C444\n", 3, 24);
+    const std::size_t frame1 = std::string("YUV4MPEG2 W4 H2 C444\n").size() + 6 + 24;
+    ASSERT_EQ(stream.compare(frame1, 6, "FRAME\n"), 0);
+    stream.replace(frame1, 6, "FRAME Ixyz\n");
+    Y4mReader reader;
+    ASSERT_TRUE(openString(reader, stream).isOk());
+    Plane luma(4, 2);
+    for (int f = 0; f < 3; ++f) {
+        ASSERT_TRUE(reader.readFrame(luma.view()).isOk()) << "frame " << f;
+        EXPECT_EQ(luma.pixels[3], pattern(f, 0, 3)) << "frame " << f;
+    }
+    const Status s = reader.seekFrame(0);
+    EXPECT_EQ(s.code(), -EINVAL);
+    EXPECT_NE(std::strstr(s.message(), "t.y4m: cannot seek to frame 0: frame 1's header is not 6 bytes long"),
+              nullptr)
+        << s.message();
+}
+
 TEST(Y4mReader, ReadsFromAPipe)
 {
     const std::string stream = makeStream("YUV4MPEG2 W40 H20 F25:1 C420mpeg2\n", 3, 800 + 2 * 200);

@@ -1,5 +1,8 @@
 #include "eigentrack/bvh.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <climits>
 #include <cmath>
@@ -756,8 +759,14 @@ Status BvhWriter::patchFrameCount()
 Status BvhWriter::flush()
 {
     if (file_ == nullptr) return Status::error(EBADF, "no BVH file is open for writing");
+    // The frames reach the disk before the count that covers them, so that
+    // a power cut at any moment leaves a count no larger than the frames
+    // stored (the reader ignores lines after the last counted frame).
+    if (std::fflush(file_) != 0) return writeFailed("flush failed");
+    if (::fdatasync(::fileno(file_)) != 0 && errno != EINVAL) return writeFailed("fdatasync failed");
     ET_TRY(patchFrameCount());
     if (std::fflush(file_) != 0) return writeFailed("flush failed");
+    if (::fdatasync(::fileno(file_)) != 0 && errno != EINVAL) return writeFailed("fdatasync failed");
     return Status::ok();
 }
 

@@ -130,6 +130,7 @@ void Y4mReader::close()
     frameHeaderBytes_ = 6;
     frameDataBytes_ = 0;
     nextFrame_ = 0;
+    irregularHeaderFrame_ = -1;
 }
 
 Status Y4mReader::parseHeader()
@@ -333,6 +334,7 @@ Status Y4mReader::readFrame(const ImageView<std::uint8_t> &luma)
     if (endOfStream)
         return Status::error(ENODATA, "%s: end of stream after %d frames (byte %lld)", name_, nextFrame_,
                              (long long)pos_);
+    if (headerLength != frameHeaderBytes_ && irregularHeaderFrame_ < 0) irregularHeaderFrame_ = nextFrame_;
 
     const std::size_t rowBytes = static_cast<std::size_t>(width_);
     if (luma.stride == width_) {
@@ -353,6 +355,11 @@ Status Y4mReader::seekFrame(int index)
     if (!isOpen()) return Status::error(EBADF, "y4m: seekFrame on a reader that is not open");
     if (!seekable_)
         return Status::error(ESPIPE, "%s: cannot seek to frame %d: the stream is not seekable", name_, index);
+    if (irregularHeaderFrame_ >= 0)
+        return Status::error(EINVAL,
+                             "%s: cannot seek to frame %d: frame %d's header is not %lld bytes long like the first "
+                             "frame's, so frames cannot be located by arithmetic",
+                             name_, index, irregularHeaderFrame_, (long long)frameHeaderBytes_);
     const int count = frameCount();
     if (index < 0 || index >= count)
         return Status::error(ERANGE, "%s: frame %d out of range (the video has %d frames)", name_, index, count);

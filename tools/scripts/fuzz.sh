@@ -44,16 +44,8 @@ esac
 # clang-14 and libclang-rt-14-dev (libFuzzer, ASan, UBSan runtimes) are
 # Debian 12's; GoogleTest because tests/CMakeLists.txt looks for it.
 packages=(clang-14 libclang-rt-14-dev cmake make libeigen3-dev libgtest-dev)
-missing=()
-for p in "${packages[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-    echo "fuzz: installing ${missing[*]}" >&2
-    if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
-    $sudo apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
+source "$root/tools/scripts/lib/packages.sh"
+require_packages fuzz "${packages[@]}"
 
 cmake -S "$root" --preset fuzz -B "$build" >/dev/null
 cmake --build "$build" -j2 --target fuzz_targets

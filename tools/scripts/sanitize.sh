@@ -22,16 +22,8 @@ esac
 
 # GCC's sanitizer runtimes (libasan, libubsan, libtsan) come with g++.
 packages=(g++ cmake make pkg-config libeigen3-dev libgtest-dev libgmock-dev)
-missing=()
-for p in "${packages[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-    echo "sanitize: installing ${missing[*]}" >&2
-    if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
-    $sudo apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
+source "$root/tools/scripts/lib/packages.sh"
+require_packages sanitize "${packages[@]}"
 
 cd "$root"
 cmake --preset "$what" >/dev/null

@@ -11,13 +11,5 @@ set -euo pipefail
 
 cross_packages=(g++ cmake make libeigen3-dev googletest valgrind file
                 g++-aarch64-linux-gnu g++-arm-linux-gnueabihf qemu-user)
-cross_missing=()
-for p in "${cross_packages[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || cross_missing+=("$p")
-done
-if [ ${#cross_missing[@]} -gt 0 ]; then
-    echo "setup-cross: installing ${cross_missing[*]}" >&2
-    if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
-    $sudo apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${cross_missing[@]}" >/dev/null
-fi
+source "$(dirname "${BASH_SOURCE[0]}")/lib/packages.sh"
+require_packages setup-cross --no-install-recommends "${cross_packages[@]}"

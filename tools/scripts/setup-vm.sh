@@ -15,6 +15,8 @@
 #   EIGENTRACK_VM_CACHE=DIR   where to cache (default build/vm-cache)
 #   EIGENTRACK_VM_SKIP=1      prepare nothing (the VM tests then fail saying so)
 
+source "$(dirname "${BASH_SOURCE[0]}")/lib/packages.sh"
+
 eigentrack_vm_setup() {
     local root cache
     root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -53,10 +55,8 @@ eigentrack_vm_setup() {
 
     local packages=(qemu-system-x86 busybox-static cpio kmod xz-utils libcamera-dev libcamera-ipa
                     "linux-headers-$kver" gcc make)
-    local missing=() p
-    for p in "${packages[@]}"; do
-        dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-    done
+    local missing=()
+    mapfile -t missing < <(missing_packages "${packages[@]}")
     if [ ${#missing[@]} -gt 0 ]; then
         echo "setup-vm: installing ${missing[*]}" >&2
         if ! { $sudo apt-get update -qq && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq \

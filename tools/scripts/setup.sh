@@ -8,16 +8,8 @@ EIGENTRACK_BUILD="${EIGENTRACK_BUILD:-$EIGENTRACK_ROOT/build/release}"
 export EIGENTRACK_ROOT EIGENTRACK_BUILD
 
 packages=(g++ cmake make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
-missing=()
-for p in "${packages[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-    echo "setup: installing ${missing[*]}" >&2
-    if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
-    $sudo apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
+source "$EIGENTRACK_ROOT/tools/scripts/lib/packages.sh"
+require_packages setup "${packages[@]}"
 
 # Packages and images for the hardware tests (virtual cameras under qemu).
 if [ -f "$EIGENTRACK_ROOT/tools/scripts/setup-vm.sh" ]; then

@@ -25,16 +25,8 @@ esac
 excluded=()
 
 packages=(clang-tidy cppcheck cmake g++ libeigen3-dev libgtest-dev)
-missing=()
-for p in "${packages[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-    echo "static-analysis: installing ${missing[*]}" >&2
-    if [ "$(id -u)" -eq 0 ]; then sudo=""; else sudo="sudo"; fi
-    $sudo apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
+source "$root/tools/scripts/lib/packages.sh"
+require_packages static-analysis "${packages[@]}"
 
 cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=Release -DEIGENTRACK_BUILD_BENCHMARKS=OFF \
       -DEIGENTRACK_EIGEN_NOMALLOC_TEST=OFF >/dev/null

@@ -108,7 +108,8 @@ private:
 
 // Writes a BVH file frame by frame. The "Frames:" count is written padded to
 // a fixed width and patched in place by flush() and close(), so that after
-// flush() the file on disk is a complete BVH of the frames written so far.
+// flush() the file on disk is a complete BVH of the frames written so far,
+// a power cut included (flush() syncs the frames, then the count).
 // Numbers are written in their shortest form that reads back exactly.
 class BvhWriter {
 public:

@@ -64,8 +64,10 @@ public:
 
     // Positions the stream before frame `index` (0-based). Frames have a
     // fixed size, so this is arithmetic, assuming every frame's header is as
-    // long as the first one's (true of every writer we know; otherwise the
-    // next readFrame reports a bad marker). Needs a seekable stream.
+    // long as the first one's (true of every writer we know). Once a frame
+    // with a header of another length has been read, seeking is refused;
+    // before that, the next readFrame reports a bad marker. Needs a seekable
+    // stream.
     Status seekFrame(int index);
 
     bool isOpen() const { return file_ != nullptr || memory_ != nullptr; }
@@ -114,6 +116,7 @@ private:
     int fpsDen_ = 1;
     std::int64_t dataStart_ = 0;
     std::int64_t frameHeaderBytes_ = 6;  // "FRAME\n"
+    int irregularHeaderFrame_ = -1;      // first frame whose header is not frameHeaderBytes_ long
     std::int64_t frameDataBytes_ = 0;
     int nextFrame_ = 0;
 };
