@@ -10,9 +10,12 @@
 
 #include "eigentrack/host/posture_data.hpp"
 #include "test_data.hpp"
+#include "thrown_message.hpp"
 
 namespace eigentrack {
 namespace {
+
+using test::errorOf;
 
 const char kCmuStill[] = "LHipJoint,RHipJoint,LeftCollar,RightCollar,lhand,rhand";
 
@@ -65,17 +68,6 @@ host::Motion scrambled(const host::Motion &motion, const std::vector<std::string
                     value * (c + 1) + f;
     }
     return out;
-}
-
-template <typename F>
-std::string errorOf(F &&f)
-{
-    try {
-        f();
-    } catch (const std::runtime_error &e) {
-        return e.what();
-    }
-    return "no error";
 }
 
 TEST(CompleteTool, HiddenValuesDoNotInfluenceTheResult)

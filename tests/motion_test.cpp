@@ -6,6 +6,7 @@
 
 #include "eigentrack/host/motion.hpp"
 #include "eigentrack/pose.hpp"
+#include "skeleton_builder.hpp"
 #include "test_data.hpp"
 
 using namespace eigentrack;
@@ -139,19 +140,9 @@ TEST(Motion, ResamplingBetweenFramesOfMixedEulerOrders)
 TEST(Motion, ResamplingInterpolatesAnglesOfJointsWithFewRotationChannels)
 {
     Motion motion;
-    Joint root;
-    std::snprintf(root.name, sizeof(root.name), "Root");
-    root.channelCount = 3;
-    root.channels[0] = Channel::Zrotation;
-    root.channels[1] = Channel::Xrotation;
-    root.channels[2] = Channel::Yrotation;
-    ASSERT_TRUE(motion.skeleton.addJoint(root));
-    Joint knee;
-    std::snprintf(knee.name, sizeof(knee.name), "Knee");
-    knee.parent = 0;
-    knee.channelCount = 1;
-    knee.channels[0] = Channel::Xrotation;
-    ASSERT_TRUE(motion.skeleton.addJoint(knee));
+    ASSERT_TRUE(motion.skeleton.addJoint(
+        test::joint("Root", -1, {Channel::Zrotation, Channel::Xrotation, Channel::Yrotation})));
+    ASSERT_TRUE(motion.skeleton.addJoint(test::joint("Knee", 0, {Channel::Xrotation})));
     motion.frameTime = 1.0 / 10.0;
     motion.frames = {{0, 0, 0, 10}, {90, 0, 0, 30}};
     const Motion resampled = host::resampleMotion(motion, 20.0);

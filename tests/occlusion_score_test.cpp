@@ -4,22 +4,16 @@
 #include <stdexcept>
 
 #include "eigentrack/host/occlusion_score.hpp"
+#include "skeleton_builder.hpp"
 #include "test_data.hpp"
 
 using namespace eigentrack;
+using eigentrack::test::joint;
 using namespace eigentrack::host;
 using eigentrack::test::makeTempDir;
 using eigentrack::test::writeFile;
 
 namespace {
-
-Joint joint(const char *name, int parent)
-{
-    Joint j;
-    std::strcpy(j.name, name);
-    j.parent = parent;
-    return j;
-}
 
 // Hips with a Knee below: the knee is hidden by an occluder in frames 2-3
 // and comes back within 30 mm two frames after it shows again.

@@ -6,19 +6,13 @@
 
 #include "eigentrack/host/occluder.hpp"
 #include "eigentrack/host/occlusion.hpp"
+#include "skeleton_builder.hpp"
 #include "test_data.hpp"
 
 using namespace eigentrack;
+using eigentrack::test::joint;
 
 namespace {
-
-Joint joint(const char *name, int parent)
-{
-    Joint j;
-    std::strcpy(j.name, name);
-    j.parent = parent;
-    return j;
-}
 
 Capsule capsule(int joint, const Eigen::Vector3d &a, const Eigen::Vector3d &b, double radius)
 {

@@ -6,23 +6,17 @@
 
 #include "eigentrack/host/occlusion.hpp"
 #include "eigentrack/host/overlay.hpp"
+#include "skeleton_builder.hpp"
 #include "test_data.hpp"
 
 using namespace eigentrack;
+using eigentrack::test::joint;
 
 namespace {
 
 constexpr Rgb8 kBlack{0, 0, 0};
 
 bool operator==(Rgb8 a, Rgb8 b) { return a.r == b.r && a.g == b.g && a.b == b.b; }
-
-Joint joint(const char *name, int parent)
-{
-    Joint j;
-    std::strcpy(j.name, name);
-    j.parent = parent;
-    return j;
-}
 
 // Root (no capsule) with two children, each with one capsule.
 struct Scene {

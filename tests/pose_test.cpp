@@ -6,6 +6,7 @@
 
 #include "eigentrack/bvh.hpp"
 #include "eigentrack/pose.hpp"
+#include "skeleton_builder.hpp"
 #include "test_data.hpp"
 
 using namespace eigentrack;
@@ -123,13 +124,8 @@ TEST(Pose, ChannelsComposeInListedOrder)
 {
     // Zrotation Xrotation Yrotation is R = Rz·Rx·Ry (interfaces.md).
     Skeleton skeleton;
-    Joint root;
-    std::snprintf(root.name, sizeof(root.name), "root");
-    root.channelCount = 3;
-    root.channels[0] = Channel::Zrotation;
-    root.channels[1] = Channel::Xrotation;
-    root.channels[2] = Channel::Yrotation;
-    ASSERT_TRUE(skeleton.addJoint(root).isOk());
+    ASSERT_TRUE(skeleton.addJoint(test::joint("root", -1, {Channel::Zrotation, Channel::Xrotation, Channel::Yrotation}))
+                    .isOk());
     const double v[3] = {30, 40, 50};
     Pose pose;
     poseFromChannels(skeleton, v, pose);

@@ -14,9 +14,12 @@
 
 #include "eigentrack/basis_file.hpp"
 #include "test_data.hpp"
+#include "thrown_message.hpp"
 
 namespace eigentrack {
 namespace {
+
+using test::errorOf;
 
 // CMU 131 never moves these (docs/training.md).
 const char kCmuStill[] = "LHipJoint,RHipJoint,LeftCollar,RightCollar,lhand,rhand";
@@ -32,17 +35,6 @@ host::TrainingOptions cmuOptions()
     options.rate = 30.0;
     options.fixedJoints = kCmuStill;
     return options;
-}
-
-template <typename F>
-std::string errorOf(F &&f)
-{
-    try {
-        f();
-    } catch (const std::runtime_error &e) {
-        return e.what();
-    }
-    return "no error";
 }
 
 std::vector<unsigned char> readBytes(const std::string &path)
