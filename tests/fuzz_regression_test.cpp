@@ -4,10 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
 #include "eigentrack/json.hpp"
+#include "eigentrack/y4m.hpp"
 
 using namespace eigentrack;
 
@@ -53,4 +55,29 @@ TEST(FuzzRegression, JsonReaderRefusesStringsThatAreNotUtf8)
     EXPECT_EQ(parseError("\"\xED\xA0\x80\""), "t.json:1:2: byte 0xED in string is not valid UTF-8");
     EXPECT_EQ(parseError("\"\xE2\x82\""), "t.json:1:2: byte 0xE2 in string is not valid UTF-8");
     EXPECT_EQ(parseError("\"\xC3\xA9\""), "");
+}
+
+// y4m_fuzz: two frames whose FRAME lines differ in length ("FRAME Ixyz",
+// then "FRAME W Ixyz"). When the reader first refused to seek once it had
+// met the irregular header, it refused frame 1 too, though frame 1 starts
+// where arithmetic from the first header puts it; only the frames after
+// the irregular one are refused.
+TEST(FuzzRegression, Y4mSeeksUpToTheFirstIrregularFrameHeader)
+{
+    std::string stream = "YUV4MPEG2 W6 H2 F0:0 I? C422\nFRAME Ixyz\n";
+    stream.append(24, '\x10');
+    stream += "FRAME W Ixyz\n";
+    stream.append(1, '\x05');
+    stream.append(23, '\x20');
+    Y4mReader reader;
+    ASSERT_TRUE(reader.openMemory(reinterpret_cast<const std::uint8_t *>(stream.data()), stream.size(), "f.y4m").isOk());
+    ASSERT_EQ(reader.frameCount(), 2);
+    std::uint8_t pixels[6 * 2] = {};
+    const ImageView<std::uint8_t> luma{pixels, 6, 2, 6};
+    ASSERT_TRUE(reader.readFrame(luma).isOk());
+    ASSERT_TRUE(reader.readFrame(luma).isOk());
+    ASSERT_TRUE(reader.seekFrame(1).isOk());
+    ASSERT_TRUE(reader.readFrame(luma).isOk());
+    EXPECT_EQ(pixels[0], 0x05);
+    EXPECT_EQ(reader.seekFrame(2).code(), -ERANGE);
 }

@@ -379,7 +379,7 @@ TEST(Y4mReader, SeeksByArithmetic)
     }
 }
 
-TEST(Y4mReader, RefusesToSeekOnceAFrameHeaderDiffersInLength)
+TEST(Y4mReader, RefusesToSeekPastAFrameHeaderOfAnotherLength)
 {
     // Frame 1 carries a parameter ("FRAME Ixyz\n"), so the frames after it
     // are no longer where arithmetic from the first header puts them.
@@ -394,9 +394,15 @@ TEST(Y4mReader, RefusesToSeekOnceAFrameHeaderDiffersInLength)
         ASSERT_TRUE(reader.readFrame(luma.view()).isOk()) << "frame " << f;
         EXPECT_EQ(luma.pixels[3], pattern(f, 0, 3)) << "frame " << f;
     }
-    const Status s = reader.seekFrame(0);
+    // Frames 0 and 1 are still where arithmetic puts them; frame 2 is not.
+    for (int f : {1, 0}) {
+        ASSERT_TRUE(reader.seekFrame(f).isOk()) << "frame " << f;
+        ASSERT_TRUE(reader.readFrame(luma.view()).isOk()) << "frame " << f;
+        EXPECT_EQ(luma.pixels[3], pattern(f, 0, 3)) << "frame " << f;
+    }
+    const Status s = reader.seekFrame(2);
     EXPECT_EQ(s.code(), -EINVAL);
-    EXPECT_NE(std::strstr(s.message(), "t.y4m: cannot seek to frame 0: frame 1's header is not 6 bytes long"),
+    EXPECT_NE(std::strstr(s.message(), "t.y4m: cannot seek to frame 2: frame 1's header is not 6 bytes long"),
               nullptr)
         << s.message();
 }

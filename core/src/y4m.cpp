@@ -355,14 +355,15 @@ Status Y4mReader::seekFrame(int index)
     if (!isOpen()) return Status::error(EBADF, "y4m: seekFrame on a reader that is not open");
     if (!seekable_)
         return Status::error(ESPIPE, "%s: cannot seek to frame %d: the stream is not seekable", name_, index);
-    if (irregularHeaderFrame_ >= 0)
-        return Status::error(EINVAL,
-                             "%s: cannot seek to frame %d: frame %d's header is not %lld bytes long like the first "
-                             "frame's, so frames cannot be located by arithmetic",
-                             name_, index, irregularHeaderFrame_, (long long)frameHeaderBytes_);
     const int count = frameCount();
     if (index < 0 || index >= count)
         return Status::error(ERANGE, "%s: frame %d out of range (the video has %d frames)", name_, index, count);
+    // The frames up to the irregular one are still where arithmetic says.
+    if (irregularHeaderFrame_ >= 0 && index > irregularHeaderFrame_)
+        return Status::error(EINVAL,
+                             "%s: cannot seek to frame %d: frame %d's header is not %lld bytes long like the first "
+                             "frame's, so the frames after it cannot be located by arithmetic",
+                             name_, index, irregularHeaderFrame_, (long long)frameHeaderBytes_);
     const std::int64_t offset = dataStart_ + static_cast<std::int64_t>(index) * (frameHeaderBytes_ + frameDataBytes_);
     if (!seekTo(offset))
         return Status::error(EIO, "%s: cannot seek to frame %d at byte %lld", name_, index, (long long)offset);

@@ -3,6 +3,7 @@
 // (the reader's stdio path, as eigentrackd and `track` use it), unpaced,
 // looping when the input's size is odd. Both must agree on every frame.
 
+#include <cerrno>
 #include <cstring>
 
 #include "eigentrack/basis_file.hpp"
@@ -70,10 +71,18 @@ MemoryRead readFromMemory(const std::uint8_t *data, std::size_t size)
         ++result.frames;
     }
     if (count > 0) {
+        // Refused only past a frame header of another length (y4m.hpp).
         const Status seek = reader.seekFrame(count - 1);
-        FUZZ_CHECK(seek.isOk(), "seekFrame(%d) of %d: %s", count - 1, count, seek.message());
-        const Status last = reader.readFrame(luma);
-        if (!last) fuzz::checkFailure(last);
+        const bool irregular = !seek && seek.code() == -EINVAL &&
+                               std::strstr(seek.message(), "cannot be located by arithmetic") != nullptr;
+        FUZZ_CHECK(seek.isOk() || irregular, "seekFrame(%d) of %d: %s", count - 1, count, seek.message());
+        if (irregular) {
+            fuzz::checkFailure(seek);
+            FUZZ_CHECK(reader.seekFrame(0).isOk(), "seekFrame(0) refused after an irregular frame header");
+        } else {
+            const Status last = reader.readFrame(luma);
+            if (!last) fuzz::checkFailure(last);
+        }
     }
     FUZZ_CHECK(!reader.seekFrame(count < 0 ? 0 : count), "seekFrame(%d) past the end succeeded", count);
     reader.close();

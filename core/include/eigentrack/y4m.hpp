@@ -65,9 +65,9 @@ public:
     // Positions the stream before frame `index` (0-based). Frames have a
     // fixed size, so this is arithmetic, assuming every frame's header is as
     // long as the first one's (true of every writer we know). Once a frame
-    // with a header of another length has been read, seeking is refused;
-    // before that, the next readFrame reports a bad marker. Needs a seekable
-    // stream.
+    // with a header of another length has been read, seeking past it is
+    // refused; before that, the next readFrame reports a bad marker. Needs a
+    // seekable stream.
     Status seekFrame(int index);
 
     bool isOpen() const { return file_ != nullptr || memory_ != nullptr; }
