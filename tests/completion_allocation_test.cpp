@@ -1,5 +1,6 @@
 // The temporal completion learns the person's dynamics online (consecutive
-// fully observed frames, refitted every 30 pairs) without reaching the heap:
+// fully observed frames, refitted every 30 pairs and at the start of a gap)
+// and, with learnBlend, the blend weights at every gap, without reaching the heap:
 // allocation_test.cpp's CompletionAllocation never shows it two fully
 // observed frames in a row, this does.
 #include <gtest/gtest.h>
@@ -34,10 +35,12 @@ TEST(LearntDynamicsAllocation, StreamingAndRefittingTheDynamicsAllocateNothing)
     std::unique_ptr<EigenBasis> basis = test::buildBasis(model, *statistics);
     ASSERT_TRUE(basis);
     auto completer = std::make_unique<PostureCompleter>();
-    for (bool adaptive : {false, true}) {
+    for (int variant = 0; variant < 3; ++variant) {
+        const bool adaptive = variant == 1;
         CompletionOptions options;
         options.learnDynamics = true;
         options.adaptive = adaptive;
+        options.learnBlend = variant == 2;  // scored at every reappearance
         ASSERT_TRUE(completer->configure(*basis, options));
         long failures = 0;
         double checksum = 0.0;
@@ -53,7 +56,7 @@ TEST(LearntDynamicsAllocation, StreamingAndRefittingTheDynamicsAllocateNothing)
         const test::AllocationCounts counts = window.stop();
         EXPECT_EQ(failures, 0);
         EXPECT_TRUE(std::isfinite(checksum));
-        EXPECT_EQ(counts.total(), 0) << (adaptive ? "adaptive\n" : "\n") << test::firstAllocation();
+        EXPECT_EQ(counts.total(), 0) << "variant " << variant << "\n" << test::firstAllocation();
     }
 }
 

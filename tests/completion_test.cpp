@@ -166,6 +166,7 @@ TEST(Completion, TemporalFollowsTheDynamicsThroughAGapAndKeepsObservedValues)
     options.method = CompletionMethod::Temporal;
     options.observationVariance = 1e-10;
     options.meanReversion = 1.0;  // the dynamics exactly as learnt
+    options.dynamicsShrinkagePerParameter = 0.0;
     ASSERT_TRUE(completer->configure(*basis, options));
 
     const Eigen::VectorXd start = c + Eigen::VectorXd::LinSpaced(kM, 0.5, -0.5);
@@ -188,6 +189,49 @@ TEST(Completion, TemporalFollowsTheDynamicsThroughAGapAndKeepsObservedValues)
     EXPECT_STREQ(completer->complete(odd, PostureMask(), 0.5 / 30.0).status().message(),
                  "temporal completion: a frame interval of 0.0166667 s is not a whole number of the basis' 1/30 s "
                  "(train the basis at this rate)");
+}
+
+TEST(Completion, TemporalShrinksTheLearntDynamicsByHowFewFramesTheyWereLearntFrom)
+{
+    // s = κ·m / (κ·m + N): with N = 60000 training frames, m = 9 and
+    // κ = 60000 / 9, s = 1/2, so everything hidden follows
+    // A' = I − r·(1 − s)·(I − A) with half the mean reversion.
+    std::mt19937 rng(9);
+    const Eigen::MatrixXd q = test::randomRotation(kM, rng);
+    const Eigen::MatrixXd a = q * Eigen::VectorXd::LinSpaced(kM, 0.98, 0.6).asDiagonal() * q.transpose();
+    std::normal_distribution<double> normal(0.0, 0.05);
+    auto statistics = std::make_unique<PostureStatistics>();
+    statistics->reset(kM, 30.0);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(kM);
+    for (int t = 0; t < 60000; ++t) {
+        Eigen::VectorXd w(kM);
+        for (int i = 0; i < kM; ++i) w[i] = normal(rng);
+        x = a * x + w;
+        statistics->addFrame(PostureVector(x));
+    }
+    Fixture f;
+    auto basis = test::buildBasis(f.model, *statistics);
+    ASSERT_TRUE(basis);
+    ASSERT_EQ(basis->provenance().frames, 60000u);
+    auto completer = std::make_unique<PostureCompleter>();
+    CompletionOptions options;
+    options.observationVariance = 1e-10;
+    options.meanReversion = 0.8;
+    options.dynamicsShrinkagePerParameter = 60000.0 / 9.0;
+    ASSERT_TRUE(completer->configure(*basis, options));
+    const Eigen::VectorXd start = Eigen::VectorXd::LinSpaced(kM, 0.5, -0.5);
+    PostureVector seen = start;
+    ASSERT_TRUE(completer->complete(seen, PostureMask::all(kM), 0.0));
+    const Eigen::MatrixXd shrunk =
+        Eigen::MatrixXd::Identity(kM, kM) - 0.4 * (Eigen::MatrixXd::Identity(kM, kM) - Eigen::MatrixXd(basis->dynamics()));
+    const Eigen::VectorXd c = basis->mean();
+    Eigen::VectorXd expected = start;
+    for (int n = 1; n <= 10; ++n) {
+        PostureVector hidden = PostureVector::Constant(kM, 1e9);
+        ASSERT_TRUE(completer->complete(hidden, PostureMask(), 1.0 / 30.0));
+        expected = c + shrunk * (expected - c);
+        EXPECT_LT((Eigen::VectorXd(hidden) - expected).cwiseAbs().maxCoeff(), 1e-8) << n;
+    }
 }
 
 TEST(Completion, MeanReversionZeroHoldsAHiddenPartThatNothingCorrelatesWith)
@@ -307,6 +351,47 @@ TEST(Completion, TemporalLearnsThePersonsOwnCouplingFromFullyObservedFrames)
         }
     }
     EXPECT_LT(error[1], 0.3 * error[0]) << "without: " << error[0] << ", learnt: " << error[1];
+}
+
+TEST(Completion, TemporalUsesThePairsSeenBeforeAGapThatComesEarly)
+{
+    // As above, the person moves parameter 4 as parameter 1, but the gap
+    // comes after 25 fully observed frames, before the 30 pairs of a
+    // regular refit: refitting on the gap's first frame (refitAtGapStart)
+    // is what lets it follow parameter 1.
+    Fixture f;
+    std::mt19937 rng(3);
+    std::normal_distribution<double> normal(0.0, 0.02);
+    auto statistics = std::make_unique<PostureStatistics>();
+    statistics->reset(kM, 30.0);
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(kM);
+    for (int t = 0; t < 20000; ++t) {
+        for (int i = 0; i < kM; ++i) x[i] = 0.99 * x[i] + normal(rng);
+        statistics->addFrame(PostureVector(x));
+    }
+    auto basis = test::buildBasis(f.model, *statistics);
+    ASSERT_TRUE(basis);
+    double error[2] = {};
+    for (bool refit : {false, true}) {
+        auto completer = std::make_unique<PostureCompleter>();
+        CompletionOptions options;
+        options.refitAtGapStart = refit;
+        options.dynamicsPriorFrames = 1.0;  // the person's 24 pairs dominate
+        ASSERT_TRUE(completer->configure(*basis, options));
+        std::mt19937 person(8);
+        Eigen::VectorXd y = Eigen::VectorXd::Zero(kM);
+        for (int t = 0; t < 55; ++t) {
+            for (int i = 0; i < kM; ++i) y[i] = 0.99 * y[i] + normal(person);
+            y[4] = y[1];
+            PostureVector seen = y;
+            const bool hidden = t >= 25;
+            PostureMask mask = hidden ? hideParameters({4}) : PostureMask::all(kM);
+            if (hidden) seen[4] = 1e9;
+            ASSERT_TRUE(completer->complete(seen, mask, 1.0 / 30.0));
+            if (hidden) error[refit] += std::fabs(seen[4] - y[4]);
+        }
+    }
+    EXPECT_LT(error[1], 0.5 * error[0]) << "without: " << error[0] << ", refitted: " << error[1];
 }
 
 TEST(Completion, RejectsBadInputWithAClearError)

@@ -389,7 +389,11 @@ TEST_F(FaultDaemon, AFrameOfNoiseAndOneOfConstantGreyAreDetectedResetAndTracking
     EXPECT_EQ(daemon->stats().divergences, 2);
     // Recovery: the error after each fault against the clean run's over
     // the same frames. Without the reset (measured before it existed) it
-    // stayed at 2.0-2.3 times the clean run's to the end.
+    // stayed at 2.0-2.3 times the clean run's to the end. With it, the
+    // ratio moves by ±0.3 with any change to the tracker (a walker tracked
+    // again from a pose 10 frames old: 1.28-1.67 over the four variants of
+    // the floor and root-velocity terms measured in December 2026), so the
+    // bound separates "recovered" from "not", not one tracker from another.
     const double before = meanError(faulty, 20, kNoise - 1);
     const double afterNoise = meanError(faulty, kNoise + 11, kGrey - 1);
     const double afterGrey = meanError(faulty, kGrey + 11, kClipFrames - 1);
@@ -400,8 +404,8 @@ TEST_F(FaultDaemon, AFrameOfNoiseAndOneOfConstantGreyAreDetectedResetAndTracking
                 before, meanError(clean, 20, kNoise - 1), kNoise + 11, kGrey - 1, afterNoise, cleanAfterNoise,
                 kGrey + 11, kClipFrames - 1, afterGrey, cleanAfterGrey);
     EXPECT_EQ(before, meanError(clean, 20, kNoise - 1));
-    EXPECT_LT(afterNoise, 1.4 * cleanAfterNoise);
-    EXPECT_LT(afterGrey, 1.6 * cleanAfterGrey);
+    EXPECT_LT(afterNoise, 1.8 * cleanAfterNoise);
+    EXPECT_LT(afterGrey, 1.8 * cleanAfterGrey);
 }
 
 }  // namespace

@@ -122,6 +122,7 @@ TEST_F(PostureTrackerTest, WithoutABasisHiddenJointsKeepTheirLastValue)
     for (int i = 1; i < 10; ++i) ASSERT_TRUE(loop->posture.track(clip_->frame(i), out));
     Pose before;
     int hiddenFrames = 0;
+    bool wasHidden = false;
     const int knee = clip_->motion.skeleton.find("LeftKnee");
     for (int i = 10; i < 20; ++i) {
         const std::vector<std::uint8_t> frame = covered(*clip_, i);
@@ -129,10 +130,12 @@ TEST_F(PostureTrackerTest, WithoutABasisHiddenJointsKeepTheirLastValue)
         ASSERT_TRUE(loop->posture.track(ImageView<const std::uint8_t>(frame.data(), clip_->camera.width,
                                                                       clip_->camera.height),
                                         out));
-        if (out.completed[knee] && hiddenFrames++ > 0) {
+        if (out.completed[knee] && wasHidden) {
             // Hidden on the previous frame as well: not solved, not moved.
             EXPECT_LT(before.rotation[knee].angularDistance(loop->posture.pose().rotation[knee]), 1e-4) << i;
         }
+        wasHidden = out.completed[knee];
+        hiddenFrames += wasHidden;
     }
     EXPECT_GE(hiddenFrames, 5);
 }

@@ -281,7 +281,7 @@ TEST(SingleFrameRecoveryBaseline, UnchangedFrameStaysWithinTheMeasuredBound)
 // The MPJPE (mean over the 60 frames) measured when the bound was set, with
 // the tracker of that day (December 2026); the bound is 1.5 times it.
 // Re-measure (the test prints it) and lower it when the tracker improves.
-constexpr double kMeasuredClipMpjpeMm = 103.0;
+constexpr double kMeasuredClipMpjpeMm = 100.0;  // 103.0 before the floor contact and the gated root velocity
 constexpr double kClipMpjpeBoundMm = 1.5 * kMeasuredClipMpjpeMm;
 
 TEST(TrackerClip, TracksTwoSecondsOfWalkingWithinTheMeasuredBound)

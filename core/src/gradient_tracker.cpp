@@ -21,6 +21,27 @@ float medianOf(float *values, int n)
 // round(fromLevel(x, level)) in integers, so no float rounding near a border.
 constexpr int levelZeroPixel(int x, int level) { return (x << level) + ((1 << level) >> 1); }
 
+// The world centre and the height of the bottom of every capsule end sphere
+// (a, then b, of each capsule); the index of the lowest, −1 when there is
+// none. A capsule on no joint gets HUGE_VAL.
+int placeEndSpheres(const BodyShape &shape, const WorldPose &world, Eigen::Vector3d *centres, double *bottoms)
+{
+    int lowest = -1;
+    for (int c = 0; c < shape.count; ++c) {
+        const Capsule &capsule = shape.capsules[c];
+        for (int e = 0; e < 2; ++e) {
+            const int i = 2 * c + e;
+            bottoms[i] = HUGE_VAL;
+            centres[i].setZero();
+            if (capsule.joint < 0) continue;
+            centres[i] = world.joint[capsule.joint].apply(e ? capsule.b : capsule.a);
+            bottoms[i] = centres[i].y() - capsule.radius;
+            if (lowest < 0 || bottoms[i] < bottoms[lowest]) lowest = i;
+        }
+    }
+    return lowest;
+}
+
 }  // namespace
 
 TrackerConfig TrackerConfig::paper()
@@ -30,6 +51,7 @@ TrackerConfig TrackerConfig::paper()
     c.useSilhouette = false;
     c.useMotionPrior = false;
     c.useJointLimits = false;
+    c.useFloorContact = false;
     c.loss = RobustLoss::None;
     return c;
 }
@@ -37,6 +59,7 @@ TrackerConfig TrackerConfig::paper()
 Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &shape, const ParameterLayout &layout,
                                   const Camera &camera, const TrackerConfig &config, const JointLimits *limits)
 {
+    floorKnown_ = false;
     if (config.levels < 1 || config.levels > kMaxPyramidLevels)
         return Status::error(ERANGE, "tracker levels = %d outside 1..kMaxPyramidLevels = %d", config.levels,
                              kMaxPyramidLevels);
@@ -110,6 +133,8 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     ET_TRY(checkFrame(frame));
     ET_TRY(pyramid_.build(frame, config_.levels, config_.presmoothSigma));
     pose_ = previousPose_ = keyframePose_ = initialPose;
+    rootVelocity_.setZero();
+    previousRootVelocity_.setZero();
     frame_ = 0;
     failingFrames_ = 0;
     for (int s = 0; s < sampleCount_; ++s) textureValid_[s] = previousValid_[s] = false;
@@ -122,6 +147,16 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     std::memset(occluderCells_, 0, sizeof occluderCells_);
     forwardKinematics(skeleton_, pose_, world_);
     body_.update(shape_, world_, camera_);
+    // The floor belongs to the static camera's scene, not to the pose: a
+    // re-initialisation after a loss starts from a pose that may be off (a
+    // foot lifted, the body misplaced), so it keeps the first measurement.
+    if (!floorKnown_) {
+        Eigen::Vector3d ends[2 * kMaxCapsules];
+        double bottoms[2 * kMaxCapsules];
+        const int lowest = placeEndSpheres(shape_, world_, ends, bottoms);
+        floorHeight_ = lowest >= 0 ? bottoms[lowest] : 0.0;
+        floorKnown_ = true;
+    }
     ET_TRY(background_.reset(camera_.width, camera_.height));
     rasterizeBodyMask(body_, config_.initialBackgroundMarginPx, mask_.view());
     background_.initialize(pyramid_.level(0), mask_.view());
@@ -142,8 +177,18 @@ void GradientTracker::predict(Pose &predicted) const
         predicted.rotation[j] = (pose_.rotation[j] * expRotation(g * v)).normalized();
     }
     const int root = layout_.rootJoint();
-    if (layout_.translationOffset() >= 0)
-        predicted.translation[root] += g * (pose_.translation[root] - previousPose_.translation[root]);
+    if (layout_.translationOffset() >= 0) {
+        // A walker's root moves on steadily, at a few percent of the body's
+        // height per frame; a standing person's jitters by a fraction of
+        // that. Only a displacement that agrees with the one before and is
+        // faster than jitter carries on less damped.
+        const double n0 = previousRootVelocity_.norm(), n1 = rootVelocity_.norm();
+        const double agreement = n0 > 0 && n1 > 0 ? std::max(0.0, previousRootVelocity_.dot(rootVelocity_) / (n0 * n1)) : 0.0;
+        const double gate = config_.translationJitter;
+        const double speed = gate > 0 ? std::clamp((std::min(n0, n1) / bodyHeight_ - gate) / gate, 0.0, 1.0) : 1.0;
+        const double gt = g + (config_.translationDamping - g) * agreement * agreement * speed;
+        predicted.translation[root] += gt * rootVelocity_;
+    }
 }
 
 void GradientTracker::updateVisibility()
@@ -602,6 +647,41 @@ int GradientTracker::buildAttractionRows(int level)
     return rows;
 }
 
+int GradientTracker::buildFloorRows(int level)
+{
+    if (!config_.useFloorContact) return 0;
+    // The lowest end sphere touches the floor (two-sided); any other end
+    // below it is pushed up (one-sided). The height of a sphere's bottom
+    // moves with its centre, so the centre carries the row.
+    const Eigen::Vector3d up = Eigen::Vector3d::UnitY();
+    const double s = 1.0 / (1 << level);
+    const float scale = config_.silhouetteEquivalentGradient;
+    const float weight = config_.floorContactWeight * scale * scale;
+    Eigen::Vector3d ends[2 * kMaxCapsules];
+    double heights[2 * kMaxCapsules];
+    const int lowest = placeEndSpheres(shape_, world_, ends, heights);
+    if (lowest < 0) return 0;
+    for (int i = 0; i < 2 * shape_.count; ++i) heights[i] -= floorHeight_;
+    int rows = 0;
+    for (int i = 0; i < 2 * shape_.count; ++i) {
+        // A segment that is not observed gives no rows, as in the image
+        // terms: its joints are the completion's.
+        if ((i != lowest && heights[i] >= 0) || heights[i] == HUGE_VAL || !capsuleObserved_[i / 2]) continue;
+        const int joint = shape_.capsules[i / 2].joint;
+        const Eigen::Vector3d pc = camera_.toCamera(ends[i]);
+        if (pc.z() <= 1e-6) continue;
+        // Pixels per unit of height at this level, so that the term weighs
+        // like the silhouette edges whatever the distance and the units.
+        const double pxPerUnit = s * camera_.fx / pc.z();
+        const float residual = static_cast<float>(heights[i] * pxPerUnit);
+        const float sigma = std::max(config_.minSigmaEdgePx,
+                                     static_cast<float>(config_.floorContactSigma * bodyHeight_ * pxPerUnit));
+        accumulate(joint, ends[i], up * pxPerUnit, residual, weight * robustWeight(residual, sigma));
+        ++rows;
+    }
+    return rows;
+}
+
 void GradientTracker::addPriorRows(const Pose &predicted)
 {
     const int n = layout_.count();
@@ -698,6 +778,7 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         float sigma = 0;
         const int points = buildImageRows(level, sigma);
         const int contour = buildContourRows(level) + buildAttractionRows(level);
+        buildFloorRows(level);
         flushMoments();
         if (level == 0) {
             result.residualGrey = sigma;
@@ -988,6 +1069,8 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
                                                         : sigmaTexture_;
     }
     previousPose_ = last;
+    previousRootVelocity_ = rootVelocity_;
+    rootVelocity_ = pose_.translation[layout_.rootJoint()] - last.translation[layout_.rootJoint()];
     rememberFrame(keyframe);
     return Status::ok();
 }

@@ -36,6 +36,16 @@ int split(const PostureMask &mask, int size, int *observed, int *hidden, int &hi
     return k;
 }
 
+// wᵀ·G·w: the squared error of blending predictors with weights w, G the
+// Gram matrix of their errors.
+double blendError(const double (&gram)[3][3], const double (&w)[3])
+{
+    double e = 0.0;
+    for (int p = 0; p < 3; ++p)
+        for (int q = 0; q < 3; ++q) e += w[p] * gram[p][q] * w[q];
+    return e;
+}
+
 }  // namespace
 
 const char *completionMethodName(CompletionMethod method)
@@ -69,10 +79,21 @@ Status PostureCompleter::configure(const EigenBasis &basis, const CompletionOpti
         return Status::error(EINVAL, "completion: adaptive prior frames and half-life must be positive");
     if (options.learnDynamics && !(options.dynamicsPriorFrames > 0.0 && options.dynamicsHalfLifeFrames > 0.0))
         return Status::error(EINVAL, "completion: dynamics prior frames and half-life must be positive");
+    if (!(options.dynamicsShrinkagePerParameter >= 0.0))
+        return Status::error(EINVAL, "completion: dynamics shrinkage per parameter %g is negative",
+                             options.dynamicsShrinkagePerParameter);
+    if (options.learnBlend &&
+        !(options.blendPriorGaps >= 0.0 && options.blendHalfLifeGaps > 0.0 &&
+          (options.recentAverageFrames == 0.0 || options.recentAverageFrames >= 1.0)))
+        return Status::error(EINVAL, "completion: blend prior gaps must not be negative, the blend half-life must be "
+                                     "positive, recent average frames 0 or at least 1");
     basis_ = &basis;
     options_ = options;
     size_ = basis.size();
     kept_ = options.components > 0 ? options.components : basis.kept();
+    const double shrinkageWeight = options.dynamicsShrinkagePerParameter * size_;
+    const double trainingFrames = static_cast<double>(basis.provenance().frames);
+    dynamicsShrinkage_ = shrinkageWeight > 0.0 ? shrinkageWeight / (shrinkageWeight + trainingFrames) : 0.0;
     reset();
     return Status::ok();
 }
@@ -81,6 +102,8 @@ void PostureCompleter::reset()
 {
     haveState_ = false;
     havePreviousFull_ = false;
+    for (auto &hidden : wasHidden_) hidden = false;
+    for (auto &b : blend_) b = JointBlend{};
     if (!basis_) return;
     personal_.reset(size_);
     personalPairs_.reset(size_);
@@ -160,9 +183,18 @@ void PostureCompleter::refreshDynamics()
             innovation_ = basis_->innovation();
         }
     }
-    scratchA_ = options_.meanReversion * dynamics_;
+    // Shrink what was learnt towards the correlated random walk's limit,
+    // A = I and a diagonal Q, by how little data it was learnt from.
+    const double shrink = dynamicsShrinkage_;
+    if (shrink > 0.0) {
+        scratchW_ = innovation_.diagonal();
+        innovation_ *= 1.0 - shrink;
+        innovation_.diagonal() += shrink * scratchW_;
+    }
+    const double r = options_.meanReversion * (1.0 - shrink);
+    scratchA_ = r * dynamics_;
     dynamics_ = scratchA_;
-    dynamics_.diagonal().array() += 1.0 - options_.meanReversion;
+    dynamics_.diagonal().array() += 1.0 - r;
     pairsSinceRefresh_ = 0;
 }
 
@@ -199,9 +231,13 @@ Expected<Completion> PostureCompleter::complete(PostureVector &x, const PostureM
 
     adapt(x, mask);
     // Refitting the blended model costs m×m products; once every 30 adapted
-    // frames is often enough for statistics that change this slowly.
+    // frames is often enough for statistics that change this slowly. A gap
+    // is where the dynamics are used, so its first frame also takes in the
+    // pairs seen since the last refit (refitAtGapStart): otherwise a gap
+    // after fewer than 30 pairs would use none of them.
+    const bool gapStarts = options_.refitAtGapStart && pairsSinceRefresh_ > 0 && mask.observedCount(size_) != size_;
     if (framesSinceRefresh_ >= 30) refreshModel();
-    else if (pairsSinceRefresh_ >= 30) refreshDynamics();
+    else if (pairsSinceRefresh_ >= 30 || gapStarts) refreshDynamics();
 
     Completion result;
     switch (options_.method) {
@@ -355,14 +391,99 @@ void PostureCompleter::completeRegularised(PostureVector &x, const PostureMask &
     result.variance = variance / h;
 }
 
+void PostureCompleter::scoreReappearingJoints(const PostureVector &x, const PostureMask &mask)
+{
+    // A joint seen again after a gap tells how far each prediction of the
+    // previous frame (the filter's, hold-last's, the recent average's) was
+    // from the truth.
+    const double forget = std::pow(0.5, 1.0 / options_.blendHalfLifeGaps);
+    for (int j = 0; 3 * j < size_; ++j) {
+        bool reappears = false, seen = true;
+        for (int i = 3 * j; i < 3 * j + 3; ++i) {
+            reappears = reappears || wasHidden_[i];
+            seen = seen && mask.observed[i];
+        }
+        if (!reappears || !seen) continue;
+        JointBlend &b = blend_[j];
+        b.gaps = forget * b.gaps + 1.0;
+        for (auto &row : b.gram)
+            for (double &g : row) g *= forget;
+        for (int i = 3 * j; i < 3 * j + 3; ++i) {
+            const double e[kBlendPredictors] = {lastEstimate_[i] - x[i], lastObserved_[i] - x[i],
+                                                lastRecent_[i] - x[i]};
+            for (int p = 0; p < kBlendPredictors; ++p)
+                for (int q = 0; q < kBlendPredictors; ++q) b.gram[p][q] += e[p] * e[q];
+        }
+    }
+}
+
+void PostureCompleter::blendWeights(int joint, double (&w)[kBlendPredictors]) const
+{
+    // The convex combination of the predictors with the least squared error
+    // over the scored gaps (they are correlated, so the Gram matrix of their
+    // errors, not their variances alone), shrunk towards the filter alone by
+    // blendPriorGaps gaps' worth of prior. With three predictors the
+    // optimum lies on a vertex, an edge or inside the simplex: try each.
+    const JointBlend &b = blend_[joint];
+    w[0] = 1.0;
+    w[1] = w[2] = 0.0;
+    if (!(b.gaps > 0.0)) return;
+    const int n = options_.recentAverageFrames > 0.0 ? 3 : 2;
+    double best = blendError(b.gram, w);
+    auto consider = [&](const double (&c)[3]) {
+        const double e = blendError(b.gram, c);
+        if (e < best) {
+            best = e;
+            for (int p = 0; p < 3; ++p) w[p] = c[p];
+        }
+    };
+    for (int p = 1; p < n; ++p) {
+        double c[3] = {0.0, 0.0, 0.0};
+        c[p] = 1.0;
+        consider(c);
+    }
+    for (int p = 0; p < n; ++p)
+        for (int q = p + 1; q < n; ++q) {
+            const double spread = b.gram[p][p] + b.gram[q][q] - 2.0 * b.gram[p][q];
+            if (!(spread > 0.0)) continue;
+            const double t = (b.gram[p][p] - b.gram[p][q]) / spread;  // share of q
+            if (!(t > 0.0 && t < 1.0)) continue;
+            double c[3] = {0.0, 0.0, 0.0};
+            c[p] = 1.0 - t;
+            c[q] = t;
+            consider(c);
+        }
+    if (n == 3) {
+        // Inside: w ∝ G⁻¹·1.
+        Eigen::Matrix3d g;
+        for (int p = 0; p < 3; ++p)
+            for (int q = 0; q < 3; ++q) g(p, q) = b.gram[p][q];
+        g.diagonal().array() += 1e-12 * (g.trace() + 1e-300);
+        const Eigen::Vector3d u = g.ldlt().solve(Eigen::Vector3d::Ones());
+        const double total = u.sum();
+        if (u.allFinite() && total > 0.0 && (u.array() > 0.0).all()) {
+            const double c[3] = {u[0] / total, u[1] / total, u[2] / total};
+            consider(c);
+        }
+    }
+    const double trust = b.gaps / (b.gaps + options_.blendPriorGaps);
+    for (int p = 0; p < 3; ++p) w[p] *= trust;
+    w[0] += 1.0 - trust;
+}
+
 Status PostureCompleter::completeTemporal(PostureVector &x, const PostureMask &mask, double dt, Completion &result)
 {
     const int m = size_;
     const PostureMatrix &a = dynamics_;
+    const bool starting = !haveState_;
     if (!haveState_) {
         // Start from the (adapted) stationary distribution.
         state_ = mean_;
         stateCovariance_ = covariance_;
+        lastObserved_ = mean_;
+        lastEstimate_ = mean_;
+        lastRecent_ = mean_;
+        for (auto &hidden : wasHidden_) hidden = false;
         haveState_ = true;
     } else {
         if (!(dt >= 0.0) || !std::isfinite(dt))
@@ -402,18 +523,34 @@ Status PostureCompleter::completeTemporal(PostureVector &x, const PostureMask &m
         if (llt.info() != Eigen::Success) return Status::error(EDOM, "temporal completion: singular update");
         PostureMatrix &gainT = scratchC_;  // Kᵀ = (P_oo + R)⁻¹ P_o·, k × m
         gainT = llt.solve(pxo.transpose());
-        state_.noalias() += gainT.transpose() * innovation;
+        // K·innovation as dot products: the transposed matrix-vector
+        // product's temporary is what the static analyser cannot follow.
+        for (int i = 0; i < m; ++i) state_[i] += gainT.col(i).dot(innovation);
         stateCovariance_.noalias() -= gainT.transpose() * pxo.transpose();
         // Keep P symmetric against rounding.
         scratchA_ = 0.5 * (stateCovariance_ + stateCovariance_.transpose());
         stateCovariance_ = scratchA_;
     }
+    if (options_.learnBlend) scoreReappearingJoints(x, mask);
     double variance = 0.0;
     for (int c = 0; c < h; ++c) {
         const int i = indexHidden_[c];
+        lastEstimate_[i] = state_[i];
         x[i] = state_[i];
+        if (options_.learnBlend) {
+            double w[kBlendPredictors];
+            blendWeights(i / 3, w);
+            x[i] = w[0] * state_[i] + w[1] * lastObserved_[i] + w[2] * lastRecent_[i];
+        }
         variance += stateCovariance_(i, i);
     }
+    const double recentShare = options_.recentAverageFrames > 0.0 ? 1.0 / options_.recentAverageFrames : 1.0;
+    for (int r = 0; r < k; ++r) {
+        const int i = indexObserved_[r];
+        lastRecent_[i] = starting ? x[i] : lastRecent_[i] + recentShare * (x[i] - lastRecent_[i]);
+        lastObserved_[i] = x[i];
+    }
+    for (int i = 0; i < m; ++i) wasHidden_[i] = !mask.observed[i];
     result.hidden = h;
     result.variance = h ? variance / h : 0.0;
     if (!state_.allFinite()) {

@@ -91,8 +91,15 @@ host::BenchmarkMethod temporalVariant(const std::string &variant)
         else if (key == "learn-dynamics") o.learnDynamics = value != 0;
         else if (key == "dynamics-prior") o.dynamicsPriorFrames = value;
         else if (key == "dynamics-half-life") o.dynamicsHalfLifeFrames = value;
+        else if (key == "gap-refit") o.refitAtGapStart = value != 0;
+        else if (key == "kappa") o.dynamicsShrinkagePerParameter = value;
+        else if (key == "blend") o.learnBlend = value != 0;
+        else if (key == "blend-prior") o.blendPriorGaps = value;
+        else if (key == "blend-half-life") o.blendHalfLifeGaps = value;
+        else if (key == "recent") o.recentAverageFrames = value;
         else throw std::runtime_error("--variant: unknown key '" + key + "' (r, obs-var, adaptive, learn-dynamics, "
-                                      "dynamics-prior, dynamics-half-life)");
+                                      "dynamics-prior, dynamics-half-life, gap-refit, kappa, blend, blend-prior, "
+                                      "blend-half-life, recent)");
     }
     return method;
 }
@@ -184,7 +191,9 @@ int completeBench(int argc, char **argv)
         .option("shrinkage", "extra regularised rows with these comma-separated shrinkages")
         .option("mean-reversion", "extra temporal rows with these comma-separated mean reversions")
         .option("variant", "an extra temporal row LABEL:KEY=VALUE,... with KEY r (mean reversion), obs-var, adaptive, "
-                           "learn-dynamics (0/1), dynamics-prior, dynamics-half-life (frames); repeatable")
+                           "learn-dynamics (0/1), dynamics-prior, dynamics-half-life (frames), gap-refit (0/1), kappa "
+                           "(dynamics shrinkage per parameter), blend (0/1), blend-prior, blend-half-life (gaps), "
+                           "recent (frames); repeatable")
         .option("mm-per-unit", "millimetres per skeleton unit (default: --shape, else estimated)")
         .option("shape", "shape.json giving the millimetres per unit")
         .option("csv", "also write the table as CSV to this file");

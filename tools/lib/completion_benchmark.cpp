@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <ostream>
@@ -201,38 +200,6 @@ void runMethod(const EigenBasis &basis, const std::vector<ClipTruth> &truths, co
                     if (setup.mask.observed[i]) continue;
                     x[i] = method.kind == BenchmarkMethod::Kind::HoldLast ? before[i]
                                                                           : before[i] + share * (after[i] - before[i]);
-                }
-                const char *levelsText = std::getenv("EXP_LEVELS");
-                if (levelsText && method.kind == BenchmarkMethod::Kind::HoldLast) {
-                    // EXPERIMENT: hold the top hidden joints in an ancestor frame.
-                    const int levels = std::atoi(levelsText);
-                    const double alpha = std::getenv("EXP_ALPHA") ? std::atof(std::getenv("EXP_ALPHA")) : 1.0;
-                    const Skeleton &sk = truth.clip->motion.skeleton;
-                    Pose now, was;
-                    poseFromChannels(sk, truth.clip->motion.frames[static_cast<std::size_t>(f)].data(), now);
-                    poseFromChannels(sk, truth.clip->motion.frames[static_cast<std::size_t>(gap.start - 1)].data(), was);
-                    Pose est = now;
-                    truth.layout.applyPosture(x, est);
-                    for (int j : setup.hiddenJoints) {
-                        const int p = sk.joint(j).parent;
-                        bool parentHidden = false;
-                        for (int h : setup.hiddenJoints) parentHidden = parentHidden || h == p;
-                        if (parentHidden || p < 0) continue;
-                        Eigen::Quaterniond cNow = Eigen::Quaterniond::Identity(), cWas = cNow;
-                        int a = p;
-                        for (int level = 0; level < levels && a >= 0; ++level) {
-                            cNow = now.rotation[a] * cNow;
-                            cWas = was.rotation[a] * cWas;
-                            a = sk.joint(a).parent;
-                            if (levels < 50 && a >= 0 && sk.joint(a).parent < 0) break;  // not the root's own rotation
-                        }
-                        const Eigen::Quaterniond full = cNow.conjugate() * cWas * was.rotation[j];
-                        est.rotation[j] = was.rotation[j].slerp(alpha, full);
-                    }
-                    PostureVector y;
-                    truth.layout.postureFromPose(est, y);
-                    for (int i = 0; i < m; ++i)
-                        if (!setup.mask.observed[i]) x[i] = y[i];
                 }
             }
             scoreFrame(truth, f, setup, x, scored, mmPerUnit, score);

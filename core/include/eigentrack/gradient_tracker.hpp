@@ -75,9 +75,25 @@ struct TrackerConfig {
     float edgeSearchPx = 4.0f;   // search range along the normal at each level
     float attractionWeight = 0.5f;   // foreground the model leaves unexplained pulls the nearest silhouette
     float attractionRangePx = 8.0f;  // how far (at each level) unexplained foreground reaches
+    // Ground contact: the static camera's floor is the plane y = const of
+    // the world (the BVH's up axis), at the height of the body's lowest
+    // point in the initial pose. The lowest point is held on it and no
+    // capsule sinks below it. This anchors the height and, through the
+    // camera's view of the feet, the depth, which the image alone observes
+    // weakly at 3-5 m.
+    bool useFloorContact = true;
+    float floorContactWeight = 4.0f;    // as this many silhouette-edge rows of the same pixel error
+    float floorContactSigma = 0.01f;    // robust scale of the height error, fraction of body height
     bool useMotionPrior = true;
     float velocityDamping = 0.6f;  // predicted velocity = damping × last velocity
     float motionPriorWeight = 0.02f;  // relative to the mean information of the image terms
+    // The root's predicted velocity: velocityDamping × its last one, rising
+    // to translationDamping × it when the last two displacements agree in
+    // direction and are both faster than translationJitter (fraction of
+    // body height per frame; full from twice that): a steady walk carries
+    // on, a standing person's jitter does not (docs/tracker.md).
+    float translationDamping = 0.9f;
+    float translationJitter = 0.005f;
     bool useJointLimits = true;
     float jointLimitWeight = 0.5f;
 
@@ -211,6 +227,7 @@ private:
     int buildImageRows(int level, float &sigmaOut);
     int buildContourRows(int level);
     int buildAttractionRows(int level);
+    int buildFloorRows(int level);
     bool addContourPoint(int level, int capsule, const Eigen::Vector3d &pCamera, const Eigen::Vector3d &centre);
     void addPriorRows(const Pose &predicted);
     void accumulate(int joint, const Eigen::Vector3d &pWorld, const Eigen::Vector3d &coupling, float residual,
@@ -234,6 +251,8 @@ private:
     bool haveLimits_ = false;
     const PosturePrior *prior_ = nullptr;
     double bodyHeight_ = 0;
+    double floorHeight_ = 0;  // world y of the floor, from the first initial pose after configure()
+    bool floorKnown_ = false;
     Chain chains_[kMaxJoints];
     SurfaceSample samples_[kMaxSurfaceSamples];
     int sampleCount_ = 0;
@@ -241,6 +260,8 @@ private:
     // State.
     int frame_ = 0;
     Pose pose_, previousPose_, keyframePose_;
+    // The root's translation in the last frame and in the one before.
+    Eigen::Vector3d rootVelocity_ = Eigen::Vector3d::Zero(), previousRootVelocity_ = Eigen::Vector3d::Zero();
     WorldPose world_;
     BodyModel body_;
     Pyramid pyramid_;

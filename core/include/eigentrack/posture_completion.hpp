@@ -16,7 +16,10 @@
 //                 hidden part follows both its last seen value and the parts
 //                 still in view; causal. The dynamics are the basis', merged
 //                 with the person's own as they are learnt online from the
-//                 fully observed frames (learnDynamics)
+//                 fully observed frames (learnDynamics); optionally a
+//                 hidden joint's estimate is blended with its hold-last
+//                 value and its recent average by weights learnt from the
+//                 person's own past gaps (learnBlend)
 // `adaptive` (any method but paper/least-squares) also learns the tracked
 // person's own mean and covariance, in fixed memory, from the frames where
 // every parameter was observed.
@@ -72,6 +75,31 @@ struct CompletionOptions {
     bool learnDynamics = true;
     double dynamicsPriorFrames = 300.0;
     double dynamicsHalfLifeFrames = 100.0;
+    // temporal with learnDynamics: also refit on the first frame of a gap
+    // when pairs have been added since the last refit, so that a gap uses
+    // every pair seen before it.
+    bool refitAtGapStart = true;
+    // temporal: learnt from N frames, A's cross terms and Q's coupling are
+    // regressions on m parameters with noise of order m/N; both are shrunk
+    // towards the correlated random walk (A = I, Q diagonal) by
+    // s = κ·m / (κ·m + N), N the basis' training frames, κ this value
+    // (0: none). κ = 6 gives s ≈ 0.01 for the Bandai basis, 0.36 for the
+    // two-clip CMU one.
+    double dynamicsShrinkagePerParameter = 6.0;
+    // temporal: blend each hidden joint's filtered estimate with its
+    // hold-last value and its recent average (an exponential average of its
+    // observed values over recentAverageFrames frames; 0 leaves it out),
+    // with the convex weights that would have had the least squared error
+    // at the person's own past gaps: whenever a joint is seen again, the
+    // three predictions of the previous frame are scored against it. The
+    // weights are shrunk towards the filter alone by blendPriorGaps gaps'
+    // worth of prior; older gaps fade with blendHalfLifeGaps. Off by
+    // default: on the validation styles it left the mean error unchanged,
+    // on the Bandai test styles it cost 3% (docs/completion.md).
+    bool learnBlend = false;
+    double blendPriorGaps = 3.0;
+    double blendHalfLifeGaps = 30.0;
+    double recentAverageFrames = 10.0;
 };
 
 struct Completion {
@@ -107,11 +135,15 @@ private:
     void adapt(const PostureVector &x, const PostureMask &mask);
     void refreshModel();
     void refreshDynamics();
+    void scoreReappearingJoints(const PostureVector &x, const PostureMask &mask);
+    static constexpr int kBlendPredictors = 3;  // the filter, hold-last, the recent average
+    void blendWeights(int joint, double (&w)[kBlendPredictors]) const;
 
     const EigenBasis *basis_ = nullptr;
     CompletionOptions options_;
     int size_ = 0;
     int kept_ = 0;
+    double dynamicsShrinkage_ = 0.0;
 
     // The model in use: the basis', or the person's when adaptive.
     PostureVector mean_;
@@ -133,6 +165,15 @@ private:
     bool haveState_ = false;
     PostureVector state_;
     PostureMatrix stateCovariance_;
+    PostureVector lastObserved_;
+    PostureVector lastEstimate_;
+    bool wasHidden_[kMaxPostureParams] = {};
+    PostureVector lastRecent_;
+    struct JointBlend {
+        double gaps = 0.0;
+        double gram[kBlendPredictors][kBlendPredictors] = {};
+    };
+    JointBlend blend_[kMaxPostureJoints];
 
     // Scratch, sized once; members so that the stack stays small.
     PostureMatrix scratchA_;
