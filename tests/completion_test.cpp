@@ -311,85 +311,83 @@ TEST(Completion, PaperAndLeastSquaresReportTheVarianceOfTheirError)
     }
 }
 
+// A basis of nine independent slow parameters (AR(1), 0.99) and a person
+// who moves parameter 4 exactly as parameter 1, which the training cannot
+// know. The error of a hidden parameter 4 from frame gapStart on.
+class CoupledPerson {
+public:
+    CoupledPerson()
+    {
+        std::mt19937 rng(3);
+        std::normal_distribution<double> normal(0.0, 0.02);
+        auto statistics = std::make_unique<PostureStatistics>();
+        statistics->reset(kM, 30.0);
+        Eigen::VectorXd x = Eigen::VectorXd::Zero(kM);
+        for (int t = 0; t < 20000; ++t) {
+            for (int i = 0; i < kM; ++i) x[i] = 0.99 * x[i] + normal(rng);
+            statistics->addFrame(PostureVector(x));
+        }
+        basis_ = test::buildBasis(fixture_.model, *statistics);
+    }
+
+    bool ready() const { return basis_ != nullptr; }
+
+    double hiddenError(const CompletionOptions &options, int frames, int gapStart) const
+    {
+        auto completer = std::make_unique<PostureCompleter>();
+        EXPECT_TRUE(completer->configure(*basis_, options));
+        std::mt19937 person(8);
+        std::normal_distribution<double> normal(0.0, 0.02);
+        Eigen::VectorXd y = Eigen::VectorXd::Zero(kM);
+        double error = 0.0;
+        for (int t = 0; t < frames; ++t) {
+            for (int i = 0; i < kM; ++i) y[i] = 0.99 * y[i] + normal(person);
+            y[4] = y[1];
+            PostureVector seen = y;
+            const bool hidden = t >= gapStart;
+            const PostureMask mask = hidden ? hideParameters({4}) : PostureMask::all(kM);
+            if (hidden) seen[4] = 1e9;
+            EXPECT_TRUE(completer->complete(seen, mask, 1.0 / 30.0));
+            if (hidden) error += std::fabs(seen[4] - y[4]);
+        }
+        return error;
+    }
+
+private:
+    Fixture fixture_;
+    std::unique_ptr<EigenBasis> basis_;
+};
+
 TEST(Completion, TemporalLearnsThePersonsOwnCouplingFromFullyObservedFrames)
 {
-    // Training: nine independent slow parameters. The person moves
-    // parameter 4 exactly as parameter 1; once the completer has seen that
-    // on fully observed frames, a hidden parameter 4 follows parameter 1,
-    // which the training's dynamics cannot know.
-    Fixture f;
-    std::mt19937 rng(3);
-    std::normal_distribution<double> normal(0.0, 0.02);
-    auto statistics = std::make_unique<PostureStatistics>();
-    statistics->reset(kM, 30.0);
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(kM);
-    for (int t = 0; t < 20000; ++t) {
-        for (int i = 0; i < kM; ++i) x[i] = 0.99 * x[i] + normal(rng);
-        statistics->addFrame(PostureVector(x));
-    }
-    auto basis = test::buildBasis(f.model, *statistics);
-    ASSERT_TRUE(basis);
+    // Once the completer has seen the coupling on fully observed frames, a
+    // hidden parameter 4 follows parameter 1.
+    const CoupledPerson person;
+    ASSERT_TRUE(person.ready());
     double error[2] = {};
     for (bool learn : {false, true}) {
-        auto completer = std::make_unique<PostureCompleter>();
         CompletionOptions options;
         options.method = CompletionMethod::Temporal;
         options.learnDynamics = learn;
         options.dynamicsPriorFrames = 10.0;  // the person's 140 pairs dominate
-        ASSERT_TRUE(completer->configure(*basis, options));
-        std::mt19937 person(8);
-        Eigen::VectorXd y = Eigen::VectorXd::Zero(kM);
-        for (int t = 0; t < 400; ++t) {
-            for (int i = 0; i < kM; ++i) y[i] = 0.99 * y[i] + normal(person);
-            y[4] = y[1];
-            PostureVector seen = y;
-            const bool hidden = t >= 370;
-            PostureMask mask = hidden ? hideParameters({4}) : PostureMask::all(kM);
-            if (hidden) seen[4] = 1e9;
-            ASSERT_TRUE(completer->complete(seen, mask, 1.0 / 30.0));
-            if (hidden) error[learn] += std::fabs(seen[4] - y[4]);
-        }
+        error[learn] = person.hiddenError(options, 400, 370);
     }
     EXPECT_LT(error[1], 0.3 * error[0]) << "without: " << error[0] << ", learnt: " << error[1];
 }
 
 TEST(Completion, TemporalUsesThePairsSeenBeforeAGapThatComesEarly)
 {
-    // As above, the person moves parameter 4 as parameter 1, but the gap
-    // comes after 25 fully observed frames, before the 30 pairs of a
-    // regular refit: refitting on the gap's first frame (refitAtGapStart)
-    // is what lets it follow parameter 1.
-    Fixture f;
-    std::mt19937 rng(3);
-    std::normal_distribution<double> normal(0.0, 0.02);
-    auto statistics = std::make_unique<PostureStatistics>();
-    statistics->reset(kM, 30.0);
-    Eigen::VectorXd x = Eigen::VectorXd::Zero(kM);
-    for (int t = 0; t < 20000; ++t) {
-        for (int i = 0; i < kM; ++i) x[i] = 0.99 * x[i] + normal(rng);
-        statistics->addFrame(PostureVector(x));
-    }
-    auto basis = test::buildBasis(f.model, *statistics);
-    ASSERT_TRUE(basis);
+    // The gap comes after 25 fully observed frames, before the 30 pairs of
+    // a regular refit: refitting on the gap's first frame
+    // (refitAtGapStart) is what lets it follow parameter 1.
+    const CoupledPerson person;
+    ASSERT_TRUE(person.ready());
     double error[2] = {};
     for (bool refit : {false, true}) {
-        auto completer = std::make_unique<PostureCompleter>();
         CompletionOptions options;
         options.refitAtGapStart = refit;
         options.dynamicsPriorFrames = 1.0;  // the person's 24 pairs dominate
-        ASSERT_TRUE(completer->configure(*basis, options));
-        std::mt19937 person(8);
-        Eigen::VectorXd y = Eigen::VectorXd::Zero(kM);
-        for (int t = 0; t < 55; ++t) {
-            for (int i = 0; i < kM; ++i) y[i] = 0.99 * y[i] + normal(person);
-            y[4] = y[1];
-            PostureVector seen = y;
-            const bool hidden = t >= 25;
-            PostureMask mask = hidden ? hideParameters({4}) : PostureMask::all(kM);
-            if (hidden) seen[4] = 1e9;
-            ASSERT_TRUE(completer->complete(seen, mask, 1.0 / 30.0));
-            if (hidden) error[refit] += std::fabs(seen[4] - y[4]);
-        }
+        error[refit] = person.hiddenError(options, 55, 25);
     }
     EXPECT_LT(error[1], 0.5 * error[0]) << "without: " << error[0] << ", refitted: " << error[1];
 }
