@@ -533,13 +533,19 @@ Status PostureCompleter::completeTemporal(PostureVector &x, const PostureMask &m
     }
     if (options_.learnBlend) scoreReappearingJoints(x, mask);
     double variance = 0.0;
+    // Weights are per joint; the hidden indices come in ascending order, so
+    // a joint's three parameters are consecutive.
+    double w[kBlendPredictors] = {1.0, 0.0, 0.0};
+    int weightsJoint = -1;
     for (int c = 0; c < h; ++c) {
         const int i = indexHidden_[c];
         lastEstimate_[i] = state_[i];
         x[i] = state_[i];
         if (options_.learnBlend) {
-            double w[kBlendPredictors];
-            blendWeights(i / 3, w);
+            if (i / 3 != weightsJoint) {
+                weightsJoint = i / 3;
+                blendWeights(weightsJoint, w);
+            }
             x[i] = w[0] * state_[i] + w[1] * lastObserved_[i] + w[2] * lastRecent_[i];
         }
         variance += stateCovariance_(i, i);
