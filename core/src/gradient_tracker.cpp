@@ -133,7 +133,6 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     ET_TRY(checkFrame(frame));
     ET_TRY(pyramid_.build(frame, config_.levels, config_.presmoothSigma));
     pose_ = previousPose_ = keyframePose_ = initialPose;
-    rootVelocity_.setZero();
     previousRootVelocity_.setZero();
     frame_ = 0;
     failingFrames_ = 0;
@@ -182,12 +181,13 @@ void GradientTracker::predict(Pose &predicted) const
         // height per frame; a standing person's jitters by a fraction of
         // that. Only a displacement that agrees with the one before and is
         // faster than jitter carries on less damped.
-        const double n0 = previousRootVelocity_.norm(), n1 = rootVelocity_.norm();
-        const double agreement = n0 > 0 && n1 > 0 ? std::max(0.0, previousRootVelocity_.dot(rootVelocity_) / (n0 * n1)) : 0.0;
+        const Eigen::Vector3d velocity = pose_.translation[root] - previousPose_.translation[root];
+        const double n0 = previousRootVelocity_.norm(), n1 = velocity.norm();
+        const double agreement = n0 > 0 && n1 > 0 ? std::max(0.0, previousRootVelocity_.dot(velocity) / (n0 * n1)) : 0.0;
         const double gate = config_.translationJitter;
         const double speed = gate > 0 ? std::clamp((std::min(n0, n1) / bodyHeight_ - gate) / gate, 0.0, 1.0) : 1.0;
         const double gt = g + (config_.translationDamping - g) * agreement * agreement * speed;
-        predicted.translation[root] += gt * rootVelocity_;
+        predicted.translation[root] += gt * velocity;
     }
 }
 
@@ -1068,9 +1068,9 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
         typicalSigmaTexture_ = typicalSigmaTexture_ > 0 ? 0.9f * typicalSigmaTexture_ + 0.1f * sigmaTexture_
                                                         : sigmaTexture_;
     }
+    const int root = layout_.rootJoint();
+    previousRootVelocity_ = last.translation[root] - previousPose_.translation[root];
     previousPose_ = last;
-    previousRootVelocity_ = rootVelocity_;
-    rootVelocity_ = pose_.translation[layout_.rootJoint()] - last.translation[layout_.rootJoint()];
     rememberFrame(keyframe);
     return Status::ok();
 }

@@ -260,8 +260,9 @@ private:
     // State.
     int frame_ = 0;
     Pose pose_, previousPose_, keyframePose_;
-    // The root's translation in the last frame and in the one before.
-    Eigen::Vector3d rootVelocity_ = Eigen::Vector3d::Zero(), previousRootVelocity_ = Eigen::Vector3d::Zero();
+    // The root's displacement in the frame before the last (the last one is
+    // pose_ − previousPose_).
+    Eigen::Vector3d previousRootVelocity_ = Eigen::Vector3d::Zero();
     WorldPose world_;
     BodyModel body_;
     Pyramid pyramid_;
