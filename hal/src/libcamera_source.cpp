@@ -292,18 +292,11 @@ Expected<Frame> LibcameraSource::waitFrame(int timeoutMs)
         frame.sequence = meta.sequence;
         frame.timestampNs = static_cast<std::int64_t>(meta.timestamp);  // CLOCK_MONOTONIC (V4L2's)
         if (packed_) {
-            const ImageView<std::uint8_t> luma = copies_.hold(copy);
-            extractLuma(d.packedFormat, d.mappings[index].luma, d.stride, luma);
-            Frame requeue;
-            requeue.slot = index;
-            const Status requeued = release(requeue);
-            if (!requeued) {
-                copies_.release(copy);
-                return requeued;
-            }
-            frame.luma = luma.data;
-            frame.stride = width_;
-            frame.slot = kCopySlot + copy;
+            ET_TRY(copies_.deliver(copy, d.packedFormat, d.mappings[index].luma, d.stride, kCopySlot, frame, [&] {
+                Frame requeue;
+                requeue.slot = index;
+                return release(requeue);
+            }));
         } else {
             frame.luma = d.mappings[index].luma;
             frame.stride = d.stride;

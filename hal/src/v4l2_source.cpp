@@ -299,16 +299,7 @@ Expected<Frame> V4l2Source::waitFrame(int timeoutMs)
                                       : monotonicNowNs();
         const auto *data = static_cast<const std::uint8_t *>(buffers_[index].address);
         if (packed_) {
-            const ImageView<std::uint8_t> luma = copies_.hold(copy);
-            extractLuma(packedFormat_, data, stride_, luma);
-            const Status queued = queue(index);
-            if (!queued) {
-                copies_.release(copy);
-                return queued;
-            }
-            frame.luma = luma.data;
-            frame.stride = width_;
-            frame.slot = kBuffers + copy;
+            ET_TRY(copies_.deliver(copy, packedFormat_, data, stride_, kBuffers, frame, [&] { return queue(index); }));
         } else {
             frame.luma = data;
             frame.stride = stride_;

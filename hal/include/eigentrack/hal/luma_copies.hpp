@@ -8,6 +8,8 @@
 #include <cstdint>
 
 #include "eigentrack/capacity.hpp"
+#include "eigentrack/hal/frame_source.hpp"
+#include "eigentrack/hal/luma_conversion.hpp"
 #include "eigentrack/image.hpp"
 #include "eigentrack/status.hpp"
 
@@ -45,6 +47,27 @@ public:
         if (i < 0 || i >= kCount || !held_[i]) return false;
         held_[i] = false;
         return true;
+    }
+    // Converts a packed device buffer into copy i, hands the buffer back to
+    // the device at once (requeue() -> Status), and points the frame at the
+    // copy, whose slot is firstSlot + i. The buffer goes back before the
+    // consumer sees the frame, so a slow consumer never starves the device;
+    // when it cannot go back, the copy is freed and the error returned.
+    template <typename Requeue>
+    Status deliver(int i, PackedFormat format, const std::uint8_t *packed, int stride, int firstSlot, Frame &frame,
+                   Requeue requeue)
+    {
+        const ImageView<std::uint8_t> luma = hold(i);
+        extractLuma(format, packed, stride, luma);
+        const Status requeued = requeue();
+        if (!requeued) {
+            release(i);
+            return requeued;
+        }
+        frame.luma = luma.data;
+        frame.stride = luma.stride;
+        frame.slot = firstSlot + i;
+        return Status::ok();
     }
 
 private:
