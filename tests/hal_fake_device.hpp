@@ -40,6 +40,8 @@ struct FakeDevice {
     std::uint32_t grantBuffers = 4;
     bool rateControl = true;
     std::uint32_t gapSize = 3;
+    // When set, the next VIDIOC_QBUF while streaming fails with this errno (once).
+    int failNextQbuf = 0;
     // Timestamps: 100 s + sequence ms, or (realTime) CLOCK_MONOTONIC at
     // dequeue, as a driver stamps them; Late frames are lateUs older.
     bool realTime = false;
@@ -147,6 +149,11 @@ struct FakeDevice {
             return 0;
         }
         case VIDIOC_QBUF: {
+            if (streaming && failNextQbuf) {
+                const int e = failNextQbuf;
+                failNextQbuf = 0;
+                return fail(e);
+            }
             const int index = static_cast<int>(static_cast<v4l2_buffer *>(arg)->index);
             for (int q : queued)
                 if (q == index) return fail(EINVAL);

@@ -109,6 +109,26 @@ TEST_F(HalV4l2Source, YuyvFallsBackToExtractedLuma)
     EXPECT_TRUE(source->release(*second));
 }
 
+TEST_F(HalV4l2Source, ACopiedFrameWhoseBufferCannotGoBackFreesItsCopy)
+{
+    device.formats = {V4L2_PIX_FMT_YUYV};
+    openAndStart();
+    device.script = {Event::Frame, Event::Frame, Event::Frame};
+    device.failNextQbuf = EIO;
+    Expected<Frame> failed = source->waitFrame(100);
+    EXPECT_EQ(failed.status().code(), -EIO);
+    EXPECT_NE(std::string(failed.status().message()).find("VIDIOC_QBUF"), std::string::npos)
+        << failed.status().message();
+    // Both copies are free again: two frames can be held at once.
+    Expected<Frame> first = source->waitFrame(100);
+    ASSERT_TRUE(first.isOk()) << first.status().message();
+    Expected<Frame> second = source->waitFrame(100);
+    ASSERT_TRUE(second.isOk()) << second.status().message();
+    expectLuma(*second, 2);
+    EXPECT_TRUE(source->release(*first));
+    EXPECT_TRUE(source->release(*second));
+}
+
 TEST_F(HalV4l2Source, UyvyLumaIsTheOddBytes)
 {
     device.formats = {V4L2_PIX_FMT_UYVY};
