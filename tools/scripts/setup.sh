@@ -7,7 +7,8 @@ EIGENTRACK_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 EIGENTRACK_BUILD="${EIGENTRACK_BUILD:-$EIGENTRACK_ROOT/build/release}"
 export EIGENTRACK_ROOT EIGENTRACK_BUILD
 
-packages=(g++ cmake make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox)
+packages=(g++ cmake make pkg-config libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev gnuplot-nox
+    strace)  # strace: tests/bvh_power_cut_test.cpp records the BVH writer's system calls
 source "$EIGENTRACK_ROOT/tools/scripts/lib/packages.sh"
 require_packages setup "${packages[@]}"
 
