@@ -385,5 +385,69 @@ TEST_F(TrackerBadFrames, PureNoiseFrameLeavesAFinitePose)
     EXPECT_TRUE(isFinite(scene_.skeleton, scene_.tracker->pose()));
 }
 
+
+// ---------------------------------------------------------------------------
+// A person crossing the image at constant depth. The image pins the root's
+// direction from the camera, not its distance; with the damping floor the
+// same in every direction, the model slides on a sphere round the camera and
+// drifts in depth off the optical axis. Released across the axis while the
+// root moves steadily (steadyMotionRelease), it keeps the depth.
+
+// The root's depth error (camera z, mm) at the end of 45 frames of the
+// standing CMU pose carried across the image at 2.5 % of its height a frame.
+double depthErrorCrossingTheImage(float steadyMotionRelease)
+{
+    const host::Motion &cmu = cmuWalk();
+    const Skeleton &skeleton = cmu.skeleton;
+    const int root = 0;
+    const double step = 0.025 * estimateBodyHeight(skeleton);
+    host::Motion still = cmu;
+    still.frames.resize(1);
+    Scene probe;
+    makeScene(still, host::FramingOptions(), probe);
+    const Eigen::Vector3d across = probe.camera.R.transpose() * Eigen::Vector3d::UnitX();
+
+    host::Motion truth = cmu;
+    truth.frames.resize(45);
+    const Pose start = poseOfFrame(cmu, 0);
+    std::vector<Pose> poses;
+    for (int f = 0; f < truth.frameCount(); ++f) {
+        Pose pose = start;
+        pose.translation[root] += (f - truth.frameCount() / 2) * step * across;
+        channelsFromPose(skeleton, pose, cmu.frames[0].data(), truth.frames[f].data());
+        poses.push_back(pose);
+    }
+    Scene scene;
+    makeScene(truth, host::FramingOptions(), scene);
+    // The walk is parallel to the image plane: all of it is sideways.
+    EXPECT_NEAR(std::fabs((scene.camera.R * across).x()), 1.0, 1e-6);
+    TrackerConfig config;
+    config.steadyMotionRelease = steadyMotionRelease;
+    configure(scene, config);
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera);
+    std::vector<std::uint8_t> luma;
+    for (int f = 0; f < truth.frameCount(); ++f) {
+        renderer.render(poses[f], f, luma);
+        if (f == 0) {
+            EXPECT_TRUE(scene.tracker->initialize(view(luma), poses[0]).isOk());
+        } else {
+            TrackResult result;
+            EXPECT_TRUE(scene.tracker->track(view(luma), result).isOk());
+        }
+    }
+    const Eigen::Vector3d tracked = scene.camera.toCamera(scene.tracker->pose().translation[root]);
+    const Eigen::Vector3d actual = scene.camera.toCamera(poses.back().translation[root]);
+    return std::fabs(tracked.z() - actual.z()) * scene.shape.mmPerUnit;
+}
+
+TEST(TrackerCrossing, ReleasedLateralFloorKeepsTheDepthOfAPersonCrossingTheImage)
+{
+    const double shared = depthErrorCrossingTheImage(0.0f);
+    const double released = depthErrorCrossingTheImage(1.0f);
+    std::printf("crossing the image: root depth error %.1f mm with the shared floor, %.1f mm released\n", shared,
+                released);
+    EXPECT_LT(released, 0.5 * shared);
+}
+
 }  // namespace
 }  // namespace eigentrack

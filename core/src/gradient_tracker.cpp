@@ -134,6 +134,7 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     ET_TRY(pyramid_.build(frame, config_.levels, config_.presmoothSigma));
     pose_ = previousPose_ = keyframePose_ = initialPose;
     previousRootVelocity_.setZero();
+    steadyMotion_ = 0;
     frame_ = 0;
     failingFrames_ = 0;
     for (int s = 0; s < sampleCount_; ++s) textureValid_[s] = previousValid_[s] = false;
@@ -164,7 +165,7 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     return Status::ok();
 }
 
-void GradientTracker::predict(Pose &predicted) const
+void GradientTracker::predict(Pose &predicted)
 {
     predicted = pose_;
     if (!config_.useMotionPrior || frame_ < 1) return;
@@ -188,6 +189,9 @@ void GradientTracker::predict(Pose &predicted) const
         const double speed = gate > 0 ? std::clamp((std::min(n0, n1) / bodyHeight_ - gate) / gate, 0.0, 1.0) : 1.0;
         const double gt = g + (config_.translationDamping - g) * agreement * agreement * speed;
         predicted.translation[root] += gt * velocity;
+        // One agreeing pair of displacements is a lunge as often as a walk:
+        // only a gate that has stayed open for frames counts as walking.
+        steadyMotion_ += config_.steadyMotionRate * (agreement * agreement * speed - steadyMotion_);
     }
 }
 
@@ -767,6 +771,26 @@ void GradientTracker::addPriorRows(const Pose &predicted)
     }
 }
 
+void GradientTracker::releaseLateralFloor(double meanInfo, double translationInfo)
+{
+    const int to = layout_.translationOffset();
+    const double release = std::clamp(static_cast<double>(config_.steadyMotionRelease), 0.0, 1.0) * steadyMotion_;
+    if (to < 0 || release <= 0) return;
+    // The image pins the root's direction from the camera and says little
+    // about its distance. An isotropic floor then moves a walker on a sphere
+    // round the camera: off the optical axis, each step sideways becomes a
+    // step away. With the floor released across the axis only, the cheap
+    // direction is parallel to the image plane, at constant depth.
+    Eigen::Vector3d axis = camera_.R.transpose() * Eigen::Vector3d::UnitZ();
+    const int parent = skeleton_.joint(layout_.rootJoint()).parent;
+    if (parent >= 0) axis = world_.joint[parent].R.transpose() * axis;
+    // Across the axis the floor becomes dampingFloor × the translation's
+    // own mean information (of the image rows, before any prior).
+    const double excess = config_.dampingFloor * (meanInfo - std::max(translationInfo, 0.0));
+    if (excess <= 0) return;
+    A_.block<3, 3>(to, to) -= release * excess * (Eigen::Matrix3d::Identity() - axis * axis.transpose());
+}
+
 void GradientTracker::solveLevel(int level, int iterations, const Pose &predicted, TrackResult &result)
 {
     const int n = layout_.count();
@@ -791,8 +815,11 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         double meanInfo = 0;
         for (int p = 0; p < n; ++p) meanInfo += A_(p, p);
         meanInfo = std::max(meanInfo / n, 1e-12);
+        const int to = layout_.translationOffset();
+        const double translationInfo = to >= 0 ? (A_(to, to) + A_(to + 1, to + 1) + A_(to + 2, to + 2)) / 3 : 0.0;
         addPriorRows(predicted);
         for (int p = 0; p < n; ++p) A_(p, p) += config_.damping * A_(p, p) + config_.dampingFloor * meanInfo;
+        releaseLateralFloor(meanInfo, translationInfo);
         PoseVector delta = A_.ldlt().solve(b_);
         if (!delta.allFinite()) break;
         // Trust region: no joint turns, and the body does not move, further

@@ -35,6 +35,8 @@ constexpr Setting kSettings[] = {
     {"robust_k", &TrackerConfig::robustK, nullptr},
     {"damping", &TrackerConfig::damping, nullptr},
     {"damping_floor", &TrackerConfig::dampingFloor, nullptr},
+    {"steady_motion_release", &TrackerConfig::steadyMotionRelease, nullptr},
+    {"steady_motion_rate", &TrackerConfig::steadyMotionRate, nullptr},
     {"max_rotation_step", &TrackerConfig::maxRotationStep, nullptr},
     {"min_radius_px", &TrackerConfig::minRadiusPx, nullptr},
     {"min_facing", &TrackerConfig::minFacing, nullptr},

@@ -103,6 +103,16 @@ struct TrackerConfig {
     float minSigmaEdgePx = 0.5f;
     float damping = 1e-2f;           // Levenberg–Marquardt λ, relative to diag(A)
     float dampingFloor = 1e-2f;      // and at least this fraction of the mean diagonal
+    // The floor is one mean over rotations and the translation, whose
+    // information is in other units: on centimetre skeletons it damps the
+    // root translation ~10⁴ times its own information. Across the optical
+    // axis, while the root moves steadily (the prediction's gate, smoothed
+    // at steadyMotionRate per frame), this share of that floor is replaced
+    // by one from the translation's own information, so that a walker
+    // crossing the image is followed at its depth instead of on a sphere
+    // round the camera. 0 turns it off (docs/tracker.md, "Damping").
+    float steadyMotionRelease = 0.0f;
+    float steadyMotionRate = 0.2f;
     float maxRotationStep = 0.2f;    // rad per iteration and joint
     float maxTranslationStepFraction = 0.05f;  // of body height per iteration
 
@@ -220,7 +230,7 @@ private:
 
     Status checkFrame(const ImageView<const std::uint8_t> &frame) const;
     Status buildForeground();
-    void predict(Pose &predicted) const;
+    void predict(Pose &predicted);
     void updateVisibility();
     void selectFeatures();
     void solveLevel(int level, int iterations, const Pose &predicted, TrackResult &result);
@@ -230,6 +240,7 @@ private:
     int buildFloorRows(int level);
     bool addContourPoint(int level, int capsule, const Eigen::Vector3d &pCamera, const Eigen::Vector3d &centre);
     void addPriorRows(const Pose &predicted);
+    void releaseLateralFloor(double meanInfo, double translationInfo);
     void accumulate(int joint, const Eigen::Vector3d &pWorld, const Eigen::Vector3d &coupling, float residual,
                     float weight);
     void flushMoments();
@@ -263,6 +274,8 @@ private:
     // The root's displacement in the frame before the last (the last one is
     // pose_ − previousPose_).
     Eigen::Vector3d previousRootVelocity_ = Eigen::Vector3d::Zero();
+    // How steadily the root has been moving, 0 … 1 (predict; releaseLateralFloor).
+    double steadyMotion_ = 0;
     WorldPose world_;
     BodyModel body_;
     Pyramid pyramid_;
