@@ -385,5 +385,89 @@ TEST_F(TrackerBadFrames, PureNoiseFrameLeavesAFinitePose)
     EXPECT_TRUE(isFinite(scene_.skeleton, scene_.tracker->pose()));
 }
 
+
+// ---------------------------------------------------------------------------
+// A person crossing the image at constant depth. The shared damping floor
+// damps the root translation of a centimetre skeleton (Bandai's) far beyond
+// its own information, so the model lags behind the walker and the lag is
+// taken up by the cheap direction, on a sphere round the camera. Released
+// across the optical axis while the root moves steadily
+// (steadyMotionRelease), the floor no longer holds the model back sideways.
+
+// The root's mean error (mm) sideways (camera x) and in depth (camera z)
+// over the last 30 of 45 frames of the first pose of Bandai's walk, carried
+// across the image at 2.5 % of the body's height a frame, once the root's
+// motion has counted as steady for a while.
+struct CrossingError {
+    double sidewaysMm;
+    double depthMm;
+};
+
+CrossingError crossTheImage(float steadyMotionRelease)
+{
+    static const host::Motion walk = host::loadMotion(test::dataPath("bandai/dataset-1_walk_normal_001.bvh"));
+    const Skeleton &skeleton = walk.skeleton;
+    Scene scene;
+    scene.skeleton = skeleton;
+    scene.shape = defaultShape(skeleton);
+    Expected<ParameterLayout> layout = ParameterLayout::create(skeleton);
+    EXPECT_TRUE(layout.isOk());
+    scene.layout = *layout;
+    const int root = scene.layout.rootJoint();
+    const double step = 0.025 * estimateBodyHeight(skeleton);
+    host::Motion still = walk;
+    still.frames.resize(1);
+    const Camera probe = host::frameCameraForMotion(scene.shape, still, kWidth, kHeight);
+    const Eigen::Vector3d across = probe.R.transpose() * Eigen::Vector3d::UnitX();
+
+    host::Motion truth = walk;
+    truth.frames.resize(45);
+    const Pose start = poseOfFrame(walk, 0);
+    std::vector<Pose> poses;
+    for (int f = 0; f < truth.frameCount(); ++f) {
+        Pose pose = start;
+        pose.translation[root] += (f - truth.frameCount() / 2) * step * across;
+        channelsFromPose(skeleton, pose, walk.frames[0].data(), truth.frames[f].data());
+        poses.push_back(pose);
+    }
+    scene.camera = host::frameCameraForMotion(scene.shape, truth, kWidth, kHeight);
+    // The walk is parallel to the image plane: all of it is sideways.
+    EXPECT_NEAR(std::fabs((scene.camera.R * across).x()), 1.0, 1e-6);
+    TrackerConfig config;
+    config.steadyMotionRelease = steadyMotionRelease;
+    configure(scene, config);
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera);
+    std::vector<std::uint8_t> luma;
+    CrossingError error{0, 0};
+    const int firstScored = truth.frameCount() - 30;
+    for (int f = 0; f < truth.frameCount(); ++f) {
+        renderer.render(poses[f], f, luma);
+        if (f == 0) {
+            EXPECT_TRUE(scene.tracker->initialize(view(luma), poses[0]).isOk());
+        } else {
+            TrackResult result;
+            EXPECT_TRUE(scene.tracker->track(view(luma), result).isOk());
+        }
+        const Eigen::Vector3d tracked = scene.camera.toCamera(scene.tracker->world().joint[root].t);
+        WorldPose truthWorld;
+        forwardKinematics(skeleton, poses[f], truthWorld);
+        const Eigen::Vector3d actual = scene.camera.toCamera(truthWorld.joint[root].t);
+        if (f < firstScored) continue;
+        error.sidewaysMm += std::fabs(tracked.x() - actual.x()) * scene.shape.mmPerUnit / 30;
+        error.depthMm += std::fabs(tracked.z() - actual.z()) * scene.shape.mmPerUnit / 30;
+    }
+    return error;
+}
+
+TEST(TrackerCrossing, ReleasedLateralFloorFollowsAPersonCrossingTheImageWithoutLag)
+{
+    const CrossingError shared = crossTheImage(0.0f);
+    const CrossingError released = crossTheImage(1.0f);
+    std::printf("crossing the image: root error sideways / in depth %.1f / %.1f mm with the shared floor, "
+                "%.1f / %.1f mm released\n",
+                shared.sidewaysMm, shared.depthMm, released.sidewaysMm, released.depthMm);
+    EXPECT_LT(released.sidewaysMm, 0.5 * shared.sidewaysMm);
+}
+
 }  // namespace
 }  // namespace eigentrack
