@@ -111,7 +111,7 @@ struct TrackerConfig {
     // by one from the translation's own information, so that a walker
     // crossing the image is followed at its depth instead of on a sphere
     // round the camera. 0 turns it off (docs/tracker.md, "Damping").
-    float steadyMotionRelease = 0.0f;
+    float steadyMotionRelease = 1.0f;
     float steadyMotionRate = 0.2f;
     float maxRotationStep = 0.2f;    // rad per iteration and joint
     float maxTranslationStepFraction = 0.05f;  // of body height per iteration
