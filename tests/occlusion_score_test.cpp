@@ -101,6 +101,13 @@ TEST(TrackerDecisions, ComparesTheLogWithTheTruthJointByJoint)
     EXPECT_EQ(d.truthVisible, 4);
     EXPECT_EQ(d.judgedVisible, 3);  // frame 4 was judged hidden too late
     EXPECT_EQ(d.agreeing, 4);
+    // Where they disagree: the Knee, once each way; the miss is the occluder's.
+    ASSERT_EQ(d.falseObserved.size(), 2u);
+    EXPECT_EQ(d.falseObserved[1], 1);  // frame 2
+    EXPECT_EQ(d.falseHidden[1], 1);    // frame 4
+    EXPECT_EQ(d.falseObserved[0] + d.falseHidden[0], 0);
+    EXPECT_EQ(d.falseObservedOccluder, 1);
+    EXPECT_EQ(d.falseObservedSelf + d.falseObservedOutOfFrame, 0);
 }
 
 TEST(TrackerDecisions, AJointCountsAsHiddenOnlyWhenNothingBelowItShows)

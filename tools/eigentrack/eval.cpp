@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <vector>
 
 #include "commands.hpp"
 #include "eigentrack/host/cli.hpp"
@@ -149,6 +150,20 @@ void printOcclusion(const host::CommandLine &cl, const host::Evaluation &evaluat
     std::printf("decisions     %.1f%% agree over %d joint-frames; hidden judged hidden %d of %d, visible judged "
                 "observed %d of %d\n",
                 100.0 * d.agreement(), d.pairs, d.judgedHidden, d.truthHidden, d.judgedVisible, d.truthVisible);
+    std::printf("  observed while hidden %d (self %d, occluder %d, out-of-frame %d), hidden while visible %d\n",
+                d.truthHidden - d.judgedHidden, d.falseObservedSelf, d.falseObservedOccluder,
+                d.falseObservedOutOfFrame, d.truthVisible - d.judgedVisible);
+    // The joints with the most disagreements, worst first.
+    std::vector<int> order;
+    for (int j = 0; j < skeleton.jointCount(); ++j)
+        if (d.falseObserved[j] + d.falseHidden[j] > 0) order.push_back(j);
+    std::stable_sort(order.begin(), order.end(), [&d](int a, int b) {
+        return d.falseObserved[a] + d.falseHidden[a] > d.falseObserved[b] + d.falseHidden[b];
+    });
+    if (order.size() > 6) order.resize(6);
+    for (int j : order)
+        std::printf("  %-26s observed while hidden %4d, hidden while visible %4d\n", skeleton.joint(j).name,
+                    d.falseObserved[j], d.falseHidden[j]);
 }
 
 int run(const host::CommandLine &cl)

@@ -118,6 +118,8 @@ DecisionAgreement compareDecisions(const TrackerDecisions &decisions, const Occl
     for (int c = 0; c < shape.count; ++c)
         if (shape.capsules[c].joint >= 0 && shape.capsules[c].joint < joints) judged[shape.capsules[c].joint] = true;
     DecisionAgreement result;
+    result.falseHidden.assign(joints, 0);
+    result.falseObserved.assign(joints, 0);
     const int frames = std::min(static_cast<int>(decisions.observed.size()), static_cast<int>(occlusion.frames.size()));
     std::vector<bool> subtreeHidden(joints);
     for (int f = 1; f < frames; ++f) {
@@ -139,6 +141,18 @@ DecisionAgreement compareDecisions(const TrackerDecisions &decisions, const Occl
                 } else {
                     ++result.truthVisible;
                     result.judgedVisible += !judgedHidden;
+                }
+                if (judgedHidden && !truthHidden) ++result.falseHidden[joint];
+                if (!judgedHidden && truthHidden) {
+                    ++result.falseObserved[joint];
+                    // Truth-hidden joints with capsules are listed for one of the reasons.
+                    for (const HiddenJoint &h : occlusion.frames[f])
+                        if (h.joint == joint && counts(h, options)) {
+                            result.falseObservedSelf += h.why == "self";
+                            result.falseObservedOccluder += h.why == "occluder";
+                            result.falseObservedOutOfFrame += h.why == "out-of-frame";
+                            break;
+                        }
                 }
             }
     }

@@ -55,6 +55,11 @@ struct DecisionAgreement {
     int judgedHidden = 0;   // of those, also judged hidden by the tracker
     int truthVisible = 0;
     int judgedVisible = 0;  // of those, also judged observed
+    // Where the disagreements are: per joint (skeleton index), the pairs
+    // judged hidden while visible and judged observed while hidden, and the
+    // latter by the reason the truth gives for the joint itself.
+    std::vector<int> falseHidden, falseObserved;
+    int falseObservedSelf = 0, falseObservedOccluder = 0, falseObservedOutOfFrame = 0;
     double agreement() const { return pairs ? static_cast<double>(agreeing) / pairs : 0; }
 };
 
