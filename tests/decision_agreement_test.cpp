@@ -34,7 +34,8 @@ struct Scored {
 Scored trackKickBehindAPanel()
 {
     const double fps = 30;
-    host::Motion motion = host::resampleMotion(host::loadMotion(test::dataPath("bandai/dataset-1_kick_normal_001.bvh")), fps);
+    host::Motion motion =
+        host::resampleMotion(host::loadMotion(test::dataPath("bandai/dataset-1_kick_normal_001.bvh")), fps);
     motion.frames.resize(std::min<std::size_t>(motion.frames.size(), 180));
     const Skeleton &skeleton = motion.skeleton;
     const BodyShape shape = defaultShape(skeleton);
