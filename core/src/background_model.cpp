@@ -35,21 +35,32 @@ void BackgroundModel::update(const ImageView<const float> &frame, const ImageVie
                              float rate, float stillGrey, int stillFrames)
 {
     const int needed = std::clamp(stillFrames, 1, 255);
+    // A local width: stores through the byte pointers could otherwise alias width_.
+    const int width = width_;
     for (int y = 0; y < height_; ++y) {
         const float *in = frame.row(y);
         const std::uint8_t *m = mask.row(y);
-        const std::size_t row = static_cast<std::size_t>(y) * width_;
+        const std::size_t row = static_cast<std::size_t>(y) * width;
         std::uint16_t *b = mean_ + row;
         std::uint8_t *last = last_ + row, *still = still_ + row;
-        for (int x = 0; x < width_; ++x) {
+        // Every pixel computes both of its possible new means and then
+        // selects one: without branches (and with the comparisons as 0/1
+        // integers) the compiler vectorises the row.
+        for (int x = 0; x < width; ++x) {
             const float v = in[x];
-            const bool unchanged = std::fabs(v - last[x]) < stillGrey;
-            still[x] = unchanged ? static_cast<std::uint8_t>(std::min(still[x] + 1, 255)) : 0;
+            const std::uint16_t mean = b[x];
+            const int unchanged = static_cast<int>(std::fabs(v - last[x]) < stillGrey);
+            const int count = (still[x] + (still[x] != 255)) * unchanged;
+            still[x] = static_cast<std::uint8_t>(count);
             last[x] = static_cast<std::uint8_t>(std::clamp(v + 0.5f, 0.0f, 255.0f));
-            if (m[x] || still[x] < (b[x] == kUnseen ? needed : 1)) continue;
             const float scaled = v * kScale;
-            const float blended = b[x] == kUnseen ? scaled : b[x] + rate * (scaled - b[x]);
-            b[x] = static_cast<std::uint16_t>(std::min(blended + 0.5f, 65534.0f));
+            const float old = mean;
+            const auto first = static_cast<std::uint16_t>(std::min(scaled + 0.5f, 65534.0f));
+            const auto blended = static_cast<std::uint16_t>(std::min(old + rate * (scaled - old) + 0.5f, 65534.0f));
+            const bool uncovered = m[x] == 0;
+            const std::uint16_t seen = (uncovered & (count >= 1)) ? blended : mean;
+            const std::uint16_t entered = (uncovered & (count >= needed)) ? first : mean;
+            b[x] = mean == kUnseen ? entered : seen;
         }
     }
 }
@@ -58,17 +69,17 @@ void BackgroundModel::foreground(const ImageView<const float> &frame, float low,
                                  const ImageView<std::uint8_t> &out) const
 {
     const float gain = kForegroundOne / std::max(high - low, 1e-3f);
+    const int width = width_;
     for (int y = 0; y < height_; ++y) {
         const float *in = frame.row(y);
-        const std::uint16_t *b = mean_ + static_cast<std::size_t>(y) * width_;
+        const std::uint16_t *b = mean_ + static_cast<std::size_t>(y) * width;
         std::uint8_t *o = out.row(y);
-        for (int x = 0; x < width_; ++x) {
-            if (b[x] == kUnseen) {
-                o[x] = kForegroundUnknown;
-                continue;
-            }
-            const float d = std::fabs(in[x] - b[x] * (1.0f / kScale)) - low;
-            o[x] = static_cast<std::uint8_t>(std::clamp(d * gain, 0.0f, static_cast<float>(kForegroundOne)));
+        // Unseen pixels compute a probability too and discard it: branch-free, vectorised.
+        for (int x = 0; x < width; ++x) {
+            const std::uint16_t mean = b[x];
+            const float d = std::fabs(in[x] - mean * (1.0f / kScale)) - low;
+            const auto p = static_cast<std::uint8_t>(std::clamp(d * gain, 0.0f, static_cast<float>(kForegroundOne)));
+            o[x] = mean == kUnseen ? kForegroundUnknown : p;
         }
     }
 }

@@ -21,6 +21,11 @@ inline constexpr std::uint8_t kForegroundUnknown = 255;
 
 class BackgroundModel {
 public:
+    // The model in fixed point: grey level × kScale, kUnseen where the
+    // background has not been learnt.
+    static constexpr std::uint16_t kUnseen = 0xFFFF;
+    static constexpr float kScale = 128.0f;
+
     Status reset(int width, int height);
     int width() const { return width_; }
     int height() const { return height_; }
@@ -42,10 +47,9 @@ public:
     // pixels (mostly background, so mostly sensor noise), from a histogram
     // of every `stride`-th pixel.
     float noiseSigma(const ImageView<const float> &frame, int stride = 3) const;
+    ImageView<const std::uint16_t> mean() const { return ImageView<const std::uint16_t>(mean_, width_, height_); }
 
 private:
-    static constexpr std::uint16_t kUnseen = 0xFFFF;
-    static constexpr float kScale = 128.0f;  // fixed point: grey level × 128
     int width_ = 0;
     int height_ = 0;
     std::uint16_t mean_[kMaxImagePixels];
