@@ -157,6 +157,10 @@ Status ForegroundPyramid::build(const BackgroundModel &background, const ImageVi
 
 void rasterizeBodyMask(const BodyModel &body, float marginPx, ImageView<std::uint8_t> mask)
 {
+    // Pixels whose distance from an analytic span end is below this are
+    // decided by the exact test (the rounding of either is many orders
+    // smaller).
+    constexpr double kUncertainPx = 1e-3;
     for (int y = 0; y < mask.height; ++y) std::memset(mask.row(y), 0, static_cast<std::size_t>(mask.width));
     for (int i = 0; i < body.capsuleCount(); ++i) {
         Eigen::Vector2d a, b;
@@ -170,20 +174,98 @@ void rasterizeBodyMask(const BodyModel &body, float marginPx, ImageView<std::uin
         const Eigen::Vector2d ab = b - a;
         const double len2 = std::max(ab.squaredNorm(), 1e-12);
         const double r2 = r * r;
+        // The rule: a pixel is covered when its centre is within r of the
+        // segment a–b.
         const auto inside = [&](int x, int y) {
             const Eigen::Vector2d p(x, y);
             const double s = std::clamp((p - a).dot(ab) / len2, 0.0, 1.0);
             return (p - a - s * ab).squaredNorm() <= r2;
         };
         // A stadium is convex, so the pixels it covers in a row are one
-        // span: find its two ends and fill between them.
-        for (int y = y0; y <= y1; ++y) {
+        // span: find its two ends by the rule and fill between them.
+        const auto fillByRule = [&](int y) {
             int left = x0;
             while (left <= x1 && !inside(left, y)) ++left;
-            if (left > x1) continue;
+            if (left > x1) return;
             int right = x1;
             while (right > left && !inside(right, y)) --right;
             std::memset(mask.row(y) + left, 255, static_cast<std::size_t>(right - left) + 1);
+        };
+        // The span is also known in closed form: the union of the rows of
+        // the two end discs and of the band between them (two slabs; none
+        // for a segment far shorter than kUncertainPx). That decides every
+        // pixel except one within kUncertainPx of an end, where the rule
+        // does. Nearly axis-parallel segments (a slab's bound divides by a
+        // tiny component) use the rule throughout.
+        const double length = std::sqrt(ab.squaredNorm());
+        const bool band = length > 1e-6;
+        const bool closedForm = std::isfinite(length) && std::isfinite(r) &&
+                                (!band || (std::fabs(ab.x()) >= 1e-4 * length && std::fabs(ab.y()) >= 1e-4 * length));
+        if (!closedForm) {
+            for (int y = y0; y <= y1; ++y) fillByRule(y);
+            continue;
+        }
+        const double rl = std::fabs(r) * length, axisTerm = ab.x() * a.x(), crossTerm = ab.y() * a.x();
+        const double invX = band ? 1.0 / ab.x() : 0.0, invY = band ? 1.0 / ab.y() : 0.0;
+        const double yLow = std::min(a.y(), b.y()), yHigh = std::max(a.y(), b.y());
+        const Eigen::Vector2d *const ends[2] = {&a, &b};
+        // The first pixel at or after a span's start, the last at or before
+        // its end, and whether a pixel of [x0, x1] lies within kUncertainPx
+        // of either (std::ceil, std::floor and std::round are library calls
+        // on the x86-64 baseline).
+        const auto inRange = [&](int x) { return x >= x0 && x <= x1; };
+        const auto firstPixel = [&](double start, bool &uncertain) {
+            const double clamped = std::clamp(start, x0 - 1.0, x1 + 1.0);
+            int pixel = static_cast<int>(clamped);
+            pixel += pixel < clamped;
+            const double above = pixel - clamped;
+            uncertain = (above < kUncertainPx && inRange(pixel)) || (above > 1.0 - kUncertainPx && inRange(pixel - 1));
+            return pixel;
+        };
+        const auto lastPixel = [&](double end, bool &uncertain) {
+            const double clamped = std::clamp(end, x0 - 1.0, x1 + 1.0);
+            int pixel = static_cast<int>(clamped);
+            pixel -= pixel > clamped;
+            const double below = clamped - pixel;
+            uncertain = (below < kUncertainPx && inRange(pixel)) || (below > 1.0 - kUncertainPx && inRange(pixel + 1));
+            return pixel;
+        };
+        for (int y = y0; y <= y1; ++y) {
+            double lo = HUGE_VAL, hi = -HUGE_VAL;
+            for (const Eigen::Vector2d *end : ends) {
+                const double dy = y - end->y(), h = r2 - dy * dy;
+                if (h < 0) continue;
+                const double w = std::sqrt(h);
+                lo = std::min(lo, end->x() - w);
+                hi = std::max(hi, end->x() + w);
+            }
+            if (band) {
+                // 0 <= (p - a)·ab <= |ab|² and |ab × (p - a)| <= r·|ab|.
+                const double qy = y - a.y();
+                const double along = axisTerm - qy * ab.y(), across = ab.x() * qy + crossTerm;
+                const double s0 = along * invX, s1 = (along + len2) * invX;
+                const double c0 = (across - rl) * invY, c1 = (across + rl) * invY;
+                const double bandLo = std::max(std::min(s0, s1), std::min(c0, c1));
+                const double bandHi = std::min(std::max(s0, s1), std::max(c0, c1));
+                if (bandLo <= bandHi) {
+                    lo = std::min(lo, bandLo);
+                    hi = std::max(hi, bandHi);
+                }
+            }
+            if (!(lo <= hi)) {
+                // Empty: certain unless the row grazes the stadium.
+                const double gap = y < yLow ? yLow - y : (y > yHigh ? y - yHigh : 0.0);
+                if (!(gap > std::fabs(r) + kUncertainPx)) fillByRule(y);
+                continue;
+            }
+            bool uncertainLo = false, uncertainHi = false;
+            const int left = std::max(firstPixel(lo, uncertainLo), x0);
+            const int right = std::min(lastPixel(hi, uncertainHi), x1);
+            if (uncertainLo || uncertainHi) {
+                fillByRule(y);
+                continue;
+            }
+            if (left <= right) std::memset(mask.row(y) + left, 255, static_cast<std::size_t>(right - left) + 1);
         }
     }
 }
