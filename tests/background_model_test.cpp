@@ -96,6 +96,44 @@ struct MovingScene {
     }
 };
 
+// Each coarser foreground level by the plain rule: the rounded mean of the
+// known taps of its 2 × 2 block (clamped at the border), unknown if none is.
+std::vector<std::uint8_t> referenceCoarse(const ImageView<const std::uint8_t> &fine, int width, int height)
+{
+    std::vector<std::uint8_t> coarse(static_cast<std::size_t>(width) * height);
+    for (int y = 0; y < height; ++y)
+        for (int x = 0; x < width; ++x) {
+            int sum = 0, known = 0;
+            for (int dy = 0; dy < 2; ++dy)
+                for (int dx = 0; dx < 2; ++dx) {
+                    const std::uint8_t t =
+                        fine.at(std::min(2 * x + dx, fine.width - 1), std::min(2 * y + dy, fine.height - 1));
+                    if (t == kForegroundUnknown) continue;
+                    sum += t;
+                    ++known;
+                }
+            coarse[static_cast<std::size_t>(y) * width + x] =
+                known ? static_cast<std::uint8_t>((sum + known / 2) / known) : kForegroundUnknown;
+        }
+    return coarse;
+}
+
+void expectSamePyramid(const BackgroundModel &model, const std::vector<float> &pixels, int step)
+{
+    auto pyramid = std::make_unique<ForegroundPyramid>();
+    const ImageView<const float> frame(pixels.data(), model.width(), model.height());
+    ASSERT_TRUE(pyramid->build(model, frame, kMaxPyramidLevels, 2.0f, 10.0f).isOk());
+    for (int k = 1; k < pyramid->levelCount(); ++k) {
+        const ImageView<const std::uint8_t> level = pyramid->level(k);
+        const std::vector<std::uint8_t> expected = referenceCoarse(pyramid->level(k - 1), level.width, level.height);
+        int differing = 0;
+        for (int y = 0; y < level.height; ++y)
+            for (int x = 0; x < level.width; ++x)
+                differing += level.at(x, y) != expected[static_cast<std::size_t>(y) * level.width + x];
+        EXPECT_EQ(differing, 0) << "step " << step << ", level " << k;
+    }
+}
+
 void expectSameModel(const BackgroundModel &model, const ReferenceBackground &reference, int step)
 {
     const ImageView<const std::uint16_t> mean = model.mean();
@@ -137,8 +175,9 @@ Changes runAgainstReference(int width, int height, float rate, float stillGrey, 
             changes.learnt += before[i] == kUnseen && reference.mean[i] != kUnseen;
             changes.blended += before[i] != kUnseen && reference.mean[i] != before[i];
         }
-        // The foreground of a fresh frame, at two gains.
+        // The foreground of a fresh frame, at two gains, and its coarser levels.
         scene.frame(t + 100, pixels, mask);
+        expectSamePyramid(*model, pixels, t);
         for (const float low : {0.0f, 6.0f}) {
             const float high = low + (low > 0 ? 12.0f : 0.5f);
             model->foreground(ImageView<const float>(pixels.data(), width, height), low, high,

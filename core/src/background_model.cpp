@@ -135,11 +135,13 @@ Status ForegroundPyramid::build(const BackgroundModel &background, const ImageVi
     for (int k = 1; k < levels; ++k) {
         const ImageView<const std::uint8_t> fine = level(k - 1);
         ImageView<std::uint8_t> coarse(storage_ + offsets_[k], widths_[k], heights_[k]);
+        const int pairs = std::min(coarse.width, fine.width / 2);  // columns with two taps in the finer level
         for (int y = 0; y < coarse.height; ++y) {
             const std::uint8_t *r0 = fine.row(std::min(2 * y, fine.height - 1));
             const std::uint8_t *r1 = fine.row(std::min(2 * y + 1, fine.height - 1));
             std::uint8_t *o = coarse.row(y);
-            for (int x = 0; x < coarse.width; ++x) {
+            // The rule: the rounded mean of the known taps, unknown if none is.
+            const auto average = [&](int x) {
                 const int x0 = std::min(2 * x, fine.width - 1), x1 = std::min(2 * x + 1, fine.width - 1);
                 const std::uint8_t taps[4] = {r0[x0], r0[x1], r1[x0], r1[x1]};
                 int sum = 0, known = 0;
@@ -149,7 +151,20 @@ Status ForegroundPyramid::build(const BackgroundModel &background, const ImageVi
                         ++known;
                     }
                 o[x] = known ? static_cast<std::uint8_t>((sum + known / 2) / known) : kForegroundUnknown;
+            };
+            // Nearly every block has four known taps, whose mean is a shift:
+            // that for the whole row (vectorised), then the rule where a tap
+            // was unknown and in the odd last column.
+            int unknown = 0;
+            for (int x = 0; x < pairs; ++x) {
+                const int t0 = r0[2 * x], t1 = r0[2 * x + 1], t2 = r1[2 * x], t3 = r1[2 * x + 1];
+                o[x] = static_cast<std::uint8_t>((t0 + t1 + t2 + t3 + 2) >> 2);
+                unknown |= std::max(std::max(t0, t1), std::max(t2, t3)) == kForegroundUnknown;
             }
+            if (unknown)
+                for (int x = 0; x < pairs; ++x)
+                    if (std::max({r0[2 * x], r0[2 * x + 1], r1[2 * x], r1[2 * x + 1]}) == kForegroundUnknown) average(x);
+            for (int x = pairs; x < coarse.width; ++x) average(x);
         }
     }
     return Status::ok();
