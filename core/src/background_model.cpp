@@ -170,6 +170,24 @@ Status ForegroundPyramid::build(const BackgroundModel &background, const ImageVi
     return Status::ok();
 }
 
+bool sampleForeground(const ImageView<const std::uint8_t> &map, float u, float v, float &probability,
+                      float unknownValue)
+{
+    if (!(u >= 0.0f && v >= 0.0f && u <= map.width - 1.001f && v <= map.height - 1.001f)) return false;
+    const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
+    const float fx = u - x0, fy = v - y0;
+    const std::uint8_t taps[4] = {map.at(x0, y0), map.at(x0 + 1, y0), map.at(x0, y0 + 1), map.at(x0 + 1, y0 + 1)};
+    float p[4];
+    for (int i = 0; i < 4; ++i) {
+        if (taps[i] != kForegroundUnknown) p[i] = taps[i] * (1.0f / kForegroundOne);
+        else if (unknownValue >= 0) p[i] = unknownValue;
+        else return false;
+    }
+    const float top = p[0] + fx * (p[1] - p[0]), bottom = p[2] + fx * (p[3] - p[2]);
+    probability = top + fy * (bottom - top);
+    return true;
+}
+
 void rasterizeBodyMask(const BodyModel &body, float marginPx, ImageView<std::uint8_t> mask)
 {
     // Pixels whose distance from an analytic span end is below this are

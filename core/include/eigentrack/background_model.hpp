@@ -83,33 +83,9 @@ private:
 
 // Foreground probability at (u, v) by bilinear interpolation; false when a
 // tap is outside the image, or unknown and no unknownValue is given
-// (unknownValue ≥ 0 stands in for unknown taps). Inline: the edge search
-// calls it some 17 000 times a frame.
-inline bool sampleForeground(const ImageView<const std::uint8_t> &map, float u, float v, float &probability,
-                             float unknownValue = -1.0f)
-{
-    if (!(u >= 0.0f && v >= 0.0f && u <= map.width - 1.001f && v <= map.height - 1.001f)) return false;
-    const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
-    const float fx = u - x0, fy = v - y0;
-    const std::uint8_t *top = map.row(y0) + x0, *bottom = top + map.stride;
-    const std::uint8_t taps[4] = {top[0], top[1], bottom[0], bottom[1]};
-    float p[4];
-    // Nearly every sample lies where the whole neighbourhood is known: one
-    // test for the four taps, and no per-tap branches.
-    if ((taps[0] != kForegroundUnknown) & (taps[1] != kForegroundUnknown) & (taps[2] != kForegroundUnknown) &
-        (taps[3] != kForegroundUnknown)) {
-        for (int i = 0; i < 4; ++i) p[i] = taps[i] * (1.0f / kForegroundOne);
-    } else {
-        for (int i = 0; i < 4; ++i) {
-            if (taps[i] != kForegroundUnknown) p[i] = taps[i] * (1.0f / kForegroundOne);
-            else if (unknownValue >= 0) p[i] = unknownValue;
-            else return false;
-        }
-    }
-    const float upper = p[0] + fx * (p[1] - p[0]), lower = p[2] + fx * (p[3] - p[2]);
-    probability = upper + fy * (lower - upper);
-    return true;
-}
+// (unknownValue ≥ 0 stands in for unknown taps).
+bool sampleForeground(const ImageView<const std::uint8_t> &map, float u, float v, float &probability,
+                      float unknownValue = -1.0f);
 
 // Marks (255) every pixel within marginPx of the projected body; the rest 0.
 void rasterizeBodyMask(const BodyModel &body, float marginPx, ImageView<std::uint8_t> mask);
