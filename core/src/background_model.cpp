@@ -170,21 +170,45 @@ Status ForegroundPyramid::build(const BackgroundModel &background, const ImageVi
     return Status::ok();
 }
 
+namespace {
+
+// Probability of each stored foreground value: a table rather than a
+// multiplication, which on aarch64 would be fused into the differences
+// below when all four come from one block (changing their rounding).
+struct ProbabilityTable {
+    float value[256];
+    constexpr ProbabilityTable() : value()
+    {
+        for (int i = 0; i < 256; ++i) value[i] = static_cast<float>(i) * (1.0f / kForegroundOne);
+    }
+};
+constexpr ProbabilityTable kProbability;
+
+}  // namespace
+
 bool sampleForeground(const ImageView<const std::uint8_t> &map, float u, float v, float &probability,
                       float unknownValue)
 {
     if (!(u >= 0.0f && v >= 0.0f && u <= map.width - 1.001f && v <= map.height - 1.001f)) return false;
     const int x0 = static_cast<int>(u), y0 = static_cast<int>(v);
     const float fx = u - x0, fy = v - y0;
-    const std::uint8_t taps[4] = {map.at(x0, y0), map.at(x0 + 1, y0), map.at(x0, y0 + 1), map.at(x0 + 1, y0 + 1)};
+    const std::uint8_t *top = map.row(y0) + x0, *bottom = top + map.stride;
+    const std::uint8_t taps[4] = {top[0], top[1], bottom[0], bottom[1]};
     float p[4];
-    for (int i = 0; i < 4; ++i) {
-        if (taps[i] != kForegroundUnknown) p[i] = taps[i] * (1.0f / kForegroundOne);
-        else if (unknownValue >= 0) p[i] = unknownValue;
-        else return false;
+    // Nearly every sample lies where the whole neighbourhood is known: one
+    // test for the four taps, and no per-tap branches.
+    if ((taps[0] != kForegroundUnknown) & (taps[1] != kForegroundUnknown) & (taps[2] != kForegroundUnknown) &
+        (taps[3] != kForegroundUnknown)) {
+        for (int i = 0; i < 4; ++i) p[i] = kProbability.value[taps[i]];
+    } else {
+        for (int i = 0; i < 4; ++i) {
+            if (taps[i] != kForegroundUnknown) p[i] = kProbability.value[taps[i]];
+            else if (unknownValue >= 0) p[i] = unknownValue;
+            else return false;
+        }
     }
-    const float top = p[0] + fx * (p[1] - p[0]), bottom = p[2] + fx * (p[3] - p[2]);
-    probability = top + fy * (bottom - top);
+    const float upper = p[0] + fx * (p[1] - p[0]), lower = p[2] + fx * (p[3] - p[2]);
+    probability = upper + fy * (lower - upper);
     return true;
 }
 
