@@ -140,3 +140,20 @@ TEST(BodyMask, ACapsuleBehindTheCameraCoversTheWholeImage)
     EXPECT_EQ(result.differing, 0);
     EXPECT_EQ(result.covered, 320 * 240);
 }
+
+TEST(BodyMask, ACapsuleMovedBehindTheCameraForgetsItsImageEnds)
+{
+    // Its old ends must not survive into the mask's float-to-int arithmetic.
+    Scene s;
+    s.add({0.3, 0.2, 2}, {0.4, 0.1, 2}, 0.05);
+    auto body = std::make_unique<BodyModel>();
+    body->update(s.shape, s.world, s.camera);
+    s.shape.capsules[0].a = {0, 0, -1};
+    body->update(s.shape, s.world, s.camera);
+    Eigen::Vector2d a, b;
+    double r = 0;
+    body->stadium(0, a, b, r);
+    EXPECT_EQ(a, Eigen::Vector2d::Zero());
+    EXPECT_EQ(b, Eigen::Vector2d::Zero());
+    EXPECT_EQ(r, 1e9);
+}

@@ -22,7 +22,10 @@ void BodyModel::update(const BodyShape &shape, const WorldPose &world, const Cam
         sb.inFront = zNear > 1e-6;
         if (!sb.inFront) {
             // Partly behind the camera: no finite bound; treat as everywhere.
+            // The ends are set too: stale or never-set ones would reach the
+            // rasteriser's float-to-int conversions.
             sb = {-1e9f, -1e9f, 1e9f, 1e9f, false};
+            stadiumA_[i] = stadiumB_[i] = Eigen::Vector2d::Zero();
             stadiumRadius_[i] = 1e9;
             continue;
         }
