@@ -37,21 +37,28 @@ else()
   set(EIGENTRACK_SANITIZED OFF)
 endif()
 
+# A test file this build cannot run: registered as a disabled test named
+# <name>.<why>, which ctest lists as "Not Run (Disabled)", with the reason
+# in the configure log.
+function(eigentrack_not_built name why reason)
+  message(STATUS "${name}: ${reason}")
+  add_test(NAME ${name}.${why} COMMAND ${CMAKE_COMMAND} -E false)
+  set_tests_properties(${name}.${why} PROPERTIES DISABLED TRUE)
+endfunction()
+
 file(GLOB EIGENTRACK_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${EIGENTRACK_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   if(EIGENTRACK_SANITIZED AND name MATCHES "allocation")
-    message(STATUS "${name}: not built under a sanitizer (its counting malloc and the sanitizer's cannot both own the heap)")
-    add_test(NAME ${name}.NotBuiltUnderSanitizer COMMAND ${CMAKE_COMMAND} -E false)
-    set_tests_properties(${name}.NotBuiltUnderSanitizer PROPERTIES DISABLED TRUE)
+    eigentrack_not_built(${name} NotBuiltUnderSanitizer
+      "not built under a sanitizer (its counting malloc and the sanitizer's cannot both own the heap)")
     continue()
   endif()
   # The power-cut test traces its own re-executed binary with the host's
   # strace, which cannot follow a target binary under qemu-user.
   if(CMAKE_CROSSCOMPILING AND name STREQUAL "bvh_power_cut_test")
-    message(STATUS "${name}: not built when cross-compiling (it runs the host's strace on itself)")
-    add_test(NAME ${name}.NotBuiltWhenCrossCompiling COMMAND ${CMAKE_COMMAND} -E false)
-    set_tests_properties(${name}.NotBuiltWhenCrossCompiling PROPERTIES DISABLED TRUE)
+    eigentrack_not_built(${name} NotBuiltWhenCrossCompiling
+      "not built when cross-compiling (it runs the host's strace on itself)")
     continue()
   endif()
   add_executable(${name} ${src})
