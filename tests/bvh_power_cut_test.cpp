@@ -96,14 +96,15 @@ struct Step {
 // Parses strace -xx output for the descriptor that opened `path`.
 bool parseTrace(const std::string &log, const std::string &path, std::vector<Step> &steps, std::string &why)
 {
+    // strace pads the result: "close(3)     = 0".
+    static const std::regex resultPattern("\\)\\s+=\\s+(-?[0-9]+)");
     std::istringstream in(log);
     std::string line;
     int fd = -1;
     std::size_t position = 0;
     while (std::getline(in, line)) {
-        // strace pads the result: "close(3)     = 0".
         std::smatch ended;
-        if (!std::regex_search(line, ended, std::regex("\\)\\s+=\\s+(-?[0-9]+)"))) continue;
+        if (!std::regex_search(line, ended, resultPattern)) continue;
         const long result = std::stol(ended[1].str());
         if (line.rfind("openat(", 0) == 0) {
             const std::size_t a = line.find('"'), b = line.find('"', a + 1);

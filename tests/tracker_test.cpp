@@ -385,7 +385,6 @@ TEST_F(TrackerBadFrames, PureNoiseFrameLeavesAFinitePose)
     EXPECT_TRUE(isFinite(scene_.skeleton, scene_.tracker->pose()));
 }
 
-
 // ---------------------------------------------------------------------------
 // A person crossing the image at constant depth. The shared damping floor
 // damps the root translation of a centimetre skeleton (Bandai's) far beyond
