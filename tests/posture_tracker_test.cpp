@@ -3,6 +3,7 @@
 // flagged pose.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 
 #include "eigentrack/builtin_basis.hpp"
@@ -34,7 +35,8 @@ protected:
         clip_ = nullptr;
     }
 
-    std::unique_ptr<Loop> makeLoop(bool withBasis, CompletionMethod method = CompletionMethod::Temporal)
+    std::unique_ptr<Loop> makeLoop(bool withBasis, CompletionMethod method = CompletionMethod::Temporal,
+                                   double priorWeight = 0.0, double priorRadius = 0.0)
     {
         auto loop = std::make_unique<Loop>();
         const Skeleton &skeleton = clip_->motion.skeleton;
@@ -54,8 +56,8 @@ protected:
         }
         CompletionOptions completion;
         completion.method = method;
-        const Status status =
-            loop->posture.configure(loop->tracker, skeleton, withBasis ? &loop->basis : nullptr, completion, 1.0 / 30);
+        const Status status = loop->posture.configure(loop->tracker, skeleton, withBasis ? &loop->basis : nullptr,
+                                                      completion, 1.0 / 30, priorWeight, priorRadius);
         EXPECT_TRUE(status) << status.message();
         return loop;
     }
@@ -200,6 +202,51 @@ TEST_F(PostureTrackerTest, ABasisJointTheTrackerKeepsFixedCountsAsObserved)
         EXPECT_FALSE(out.completed[wrist]);
         EXPECT_LT(loop->posture.pose().rotation[wrist].angularDistance(clip_->truth(0).rotation[wrist]), 1e-9);
     }
+}
+
+// The posture prior: a Gaussian pulls the tracked posture towards the basis'
+// mean; with a radius it leaves a posture within that Mahalanobis distance
+// alone, and beyond it pulls less than the Gaussian.
+TEST_F(PostureTrackerTest, ThePosturePriorPullsOnlyBeyondItsRadius)
+{
+    const double weight = 10.0;
+    auto none = makeLoop(true);
+    auto gaussian = makeLoop(true, CompletionMethod::Temporal, weight, 0.0);
+    auto far = makeLoop(true, CompletionMethod::Temporal, weight, 1e3);
+    const PosturePrior &prior = gaussian->posture.prior();
+    ASSERT_EQ(prior.weight, weight);
+    const double unit = std::sqrt(double(prior.layout.size()));
+    auto distanceAfterTracking = [&](Loop &loop) {
+        EXPECT_TRUE(loop.posture.initialize(clip_->frame(0), clip_->truth(0)));
+        PostureFrame out;
+        for (int i = 1; i < 12; ++i) EXPECT_TRUE(loop.posture.track(clip_->frame(i), out));
+        PostureVector x;
+        prior.layout.postureFromPose(loop.posture.pose(), x);
+        return prior.distance(x) / unit;
+    };
+    const double free = distanceAfterTracking(*none);
+    // Never reached: the same pose as without the prior, to the bit.
+    EXPECT_EQ(distanceAfterTracking(*far), free);
+    for (int j = 0; j < clip_->motion.skeleton.jointCount(); ++j)
+        EXPECT_EQ(far->posture.pose().rotation[j].coeffs(), none->posture.pose().rotation[j].coeffs()) << j;
+    const double pulled = distanceAfterTracking(*gaussian);
+    EXPECT_LT(pulled, 0.9 * free);
+    // A radius half-way in pulls, but less than the Gaussian does.
+    auto halfway = makeLoop(true, CompletionMethod::Temporal, weight, 0.5 * (pulled + free));
+    const double partly = distanceAfterTracking(*halfway);
+    EXPECT_LT(partly, free);
+    EXPECT_GT(partly, pulled);
+}
+
+TEST_F(PostureTrackerTest, RejectsANegativeOrNonFinitePrior)
+{
+    auto loop = makeLoop(true);
+    const Skeleton &skeleton = clip_->motion.skeleton;
+    EXPECT_STREQ(loop->posture.configure(loop->tracker, skeleton, &loop->basis, CompletionOptions(), 1.0 / 30, -1.0)
+                     .message(),
+                 "posture prior weight -1 and radius 0 must be finite and not negative");
+    EXPECT_FALSE(loop->posture.configure(loop->tracker, skeleton, &loop->basis, CompletionOptions(), 1.0 / 30, 1.0,
+                                         std::nan("")));
 }
 
 }  // namespace

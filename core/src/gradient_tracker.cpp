@@ -734,8 +734,14 @@ void GradientTracker::addPriorRows(const Pose &predicted)
         PostureVector x;
         pl.postureFromPose(pose_, x);
         const PostureVector r = prior_->precision * (x - prior_->mean);
-        const double w = prior_->weight * rotInfo / std::max(prior_->precision.diagonal().mean(), 1e-12);
-        for (int i = 0; i < pl.jointCount(); ++i) {
+        double w = prior_->weight * rotInfo / std::max(prior_->precision.diagonal().mean(), 1e-12);
+        // Outside the radius, the gradient of w/2·(d − radius)²: the
+        // Gaussian's scaled by 1 − radius/d (its curvature, like IRLS).
+        if (prior_->radius > 0.0) {
+            const double distance = prior_->distance(x);
+            w *= distance > prior_->radius ? 1.0 - prior_->radius / distance : 0.0;
+        }
+        for (int i = 0; w > 0.0 && i < pl.jointCount(); ++i) {
             const int oi = layout_.rotationOffset(pl.joint(i));
             if (oi < 0) continue;
             for (int k = 0; k < pl.jointCount(); ++k) {

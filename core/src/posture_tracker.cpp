@@ -6,10 +6,14 @@
 namespace eigentrack {
 
 Status PostureTracker::configure(GradientTracker &tracker, const Skeleton &skeleton, const EigenBasis *basis,
-                                 const CompletionOptions &options, double frameInterval, double priorWeight)
+                                 const CompletionOptions &options, double frameInterval, double priorWeight,
+                                 double priorRadius)
 {
     if (!(frameInterval > 0.0) || !std::isfinite(frameInterval))
         return Status::error(EINVAL, "frame interval %g s is not positive", frameInterval);
+    if (!(priorWeight >= 0.0) || !std::isfinite(priorWeight) || !(priorRadius >= 0.0) || !std::isfinite(priorRadius))
+        return Status::error(EINVAL, "posture prior weight %g and radius %g must be finite and not negative", priorWeight,
+                             priorRadius);
     tracker_ = &tracker;
     skeleton_ = &skeleton;
     basis_ = basis;
@@ -45,6 +49,7 @@ Status PostureTracker::configure(GradientTracker &tracker, const Skeleton &skele
         s = covariance.llt().solve(PostureMatrix::Identity(layout_.size(), layout_.size()));
         if (!s.allFinite()) return Status::error(EDOM, "the basis covariance cannot be inverted for the posture prior");
         prior_.weight = priorWeight;
+        prior_.radius = priorRadius * std::sqrt(double(layout_.size()));
         tracker.setPosturePrior(&prior_);
     }
     return Status::ok();

@@ -176,8 +176,9 @@ int run(const host::CommandLine &cl)
     completion.adaptive = cl.flagSet("adaptive");
     if (cl.has("shrinkage")) completion.shrinkage = cl.getDouble("shrinkage");
     const double priorWeight = cl.has("prior-weight") ? cl.getDouble("prior-weight") : 0.0;
+    const double priorRadius = cl.has("prior-radius") ? cl.getDouble("prior-radius") : 0.0;
     check(session->posture.configure(session->tracker, skeleton, completing ? &session->basis : nullptr, completion,
-                                     1.0 / fps, priorWeight),
+                                     1.0 / fps, priorWeight, priorRadius),
           completing ? cl.get("basis") : "");
 
     const std::string outPath = cl.get("out");
@@ -248,6 +249,7 @@ int track(int argc, char **argv)
         .option("completion", "mean | paper | least-squares | regularised | temporal (default: temporal; paper with --config paper)")
         .flag("adaptive", "adapt the completion's statistics to the tracked person")
         .option("prior-weight", "weight of the eigenbasis prior in the tracker's normal equations (0: none)")
+        .option("prior-radius", "Mahalanobis distance, in units of sqrt(parameters), within which the prior does not pull")
         .option("shrinkage", "shrink the basis covariance towards its diagonal by this share (0..1)")
         .flag("no-completion", "hidden joints keep their last observed value")
         .option("out", "tracked motion (BVH)")

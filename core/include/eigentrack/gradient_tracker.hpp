@@ -23,6 +23,8 @@
 // The object holds every buffer it needs (just under 4 MiB at 640×480, see
 // memoryBytes()); make it static. After initialize() nothing allocates.
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 
 #include "eigentrack/background_model.hpp"
@@ -49,6 +51,19 @@ struct PosturePrior {
     // Relative to the image: 1 makes the prior's mean diagonal equal the
     // image's mean information per rotation parameter.
     double weight = 0.0;
+    // Mahalanobis distance from the mean within which the prior does not
+    // pull (0: a plain Gaussian everywhere). A tracked posture that is
+    // right stays within about 2.5·√m of the basis' mean even for a style
+    // the basis never saw, while a lost one wanders to 5–20·√m
+    // (docs/tracker.md, "The posture prior"): the radius leaves the first
+    // alone and pulls only the second.
+    double radius = 0.0;
+
+    double distance(const PostureVector &x) const
+    {
+        const PostureVector d = x - mean;
+        return std::sqrt(std::max(d.dot(precision * d), 0.0));
+    }
 };
 
 struct TrackerConfig {

@@ -33,15 +33,20 @@ public:
     // basis may be nullptr (no completion). frameInterval: seconds between
     // frames (the temporal completion needs it to match the basis' rate).
     // priorWeight > 0 also puts the basis' Gaussian into the tracker's normal
-    // equations (PosturePrior; shrinkage as CompletionOptions::shrinkage).
+    // equations (PosturePrior; shrinkage as CompletionOptions::shrinkage);
+    // priorRadius > 0 makes it pull only beyond that Mahalanobis distance,
+    // in units of √m (the distance a training posture has on average).
     Status configure(GradientTracker &tracker, const Skeleton &skeleton, const EigenBasis *basis,
-                     const CompletionOptions &options, double frameInterval, double priorWeight = 0.0);
+                     const CompletionOptions &options, double frameInterval, double priorWeight = 0.0,
+                     double priorRadius = 0.0);
     Status initialize(const ImageView<const std::uint8_t> &frame, const Pose &initialPose);
     Status track(const ImageView<const std::uint8_t> &frame, PostureFrame &out);
 
     const Pose &pose() const { return tracker_->pose(); }
     bool hasBasis() const { return basis_ != nullptr; }
     const PostureLayout &layout() const { return layout_; }
+    // The posture prior in the tracker's normal equations (weight 0: none).
+    const PosturePrior &prior() const { return prior_; }
 
 private:
     GradientTracker *tracker_ = nullptr;
