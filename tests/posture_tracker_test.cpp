@@ -190,7 +190,7 @@ TEST_F(PostureTrackerTest, ABasisJointTheTrackerKeepsFixedCountsAsObserved)
     Expected<ParameterLayout> layout = ParameterLayout::create(skeleton, fixed);
     ASSERT_TRUE(layout);
     ASSERT_TRUE(loop->tracker.configure(skeleton, clip_->shape, *layout, clip_->camera, TrackerConfig(), nullptr));
-    ASSERT_TRUE(EigenBasis::fromTables(builtinBasisTables(), loop->basis));
+    ASSERT_TRUE(EigenBasis::fromTables(builtinBasisTables(0), loop->basis));
     ASSERT_TRUE(loop->posture.configure(loop->tracker, skeleton, &loop->basis, CompletionOptions(), 1.0 / 30));
     ASSERT_TRUE(loop->posture.initialize(clip_->frame(0), clip_->truth(0)));
     const int wrist = skeleton.find("LeftWrist");

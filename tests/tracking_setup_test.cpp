@@ -33,30 +33,50 @@ TEST(TrackerSetting, SetsFieldsByTheirDocumentedNames)
     EXPECT_TRUE(sawOccluderMemory);
 }
 
-TEST(ChooseBasis, TheBuiltInFitsCmuButNotBandai)
+TEST(ChooseBasis, TheBuiltInsFitCmuAndBandaiButNoOtherSkeleton)
 {
     auto basis = std::make_unique<EigenBasis>();
-    BvhReader cmu, bandai;
+    BvhReader cmu, bandai, other;
     ASSERT_TRUE(cmu.open(test::dataPath("cmu/131_01.bvh").c_str()));
     ASSERT_TRUE(bandai.open(test::dataPath("bandai/dataset-1_bye_normal_001.bvh").c_str()));
+    static const char kArm[] = "HIERARCHY\nROOT Shoulder\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition "
+                               "Zrotation Xrotation Yrotation\n JOINT Elbow\n {\n  OFFSET 0 -30 0\n  CHANNELS 3 "
+                               "Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 -25 0\n  }\n }\n}\n"
+                               "MOTION\nFrames: 0\nFrame Time: 0.0333333\n";
+    ASSERT_TRUE(other.openMemory(kArm, sizeof kArm - 1, "arm.bvh"));
     bool usable = false;
-    const char *note = nullptr;
+    const char *note = "unset";
     ASSERT_TRUE(chooseBasis(nullptr, cmu.skeleton(), *basis, usable, &note));
     EXPECT_TRUE(usable);
     EXPECT_EQ(note, nullptr);
+    EXPECT_EQ(basis->jointCount(), builtinBasisTables(0).jointCount);
+    EXPECT_STREQ(basis->jointName(0), "LeftHip");
     ASSERT_TRUE(chooseBasis("builtin", bandai.skeleton(), *basis, usable, &note));
+    EXPECT_TRUE(usable);
+    EXPECT_EQ(note, nullptr);
+    EXPECT_EQ(basis->jointCount(), builtinBasisTables(1).jointCount);
+    EXPECT_TRUE(basis->layoutFor(bandai.skeleton()));
+    ASSERT_TRUE(chooseBasis(nullptr, other.skeleton(), *basis, usable, &note));
     EXPECT_FALSE(usable);
-    EXPECT_STREQ(note, "the built-in basis (CMU 131) does not fit the skeleton");
+    EXPECT_STREQ(note, "no built-in basis (CMU 131, Bandai dataset 1) fits the skeleton");
     // A file asked for by name must fit.
     const std::string cmuFile = test::dataPath("basis/cmu.etb");
     const Status wrong = chooseBasis(cmuFile.c_str(), bandai.skeleton(), *basis, usable, &note);
     EXPECT_EQ(std::string(wrong.message()), cmuFile + ": basis does not fit this skeleton: skeleton has no joint 'LeftHip'");
 }
 
+TEST(BuiltinBasis, NamesAndIndicesOutOfRange)
+{
+    EXPECT_STREQ(builtinBasisName(0), "CMU 131");
+    EXPECT_STREQ(builtinBasisName(1), "Bandai dataset 1");
+    EXPECT_EQ(&builtinBasisTables(kBuiltinBases), &builtinBasisTables(0));
+    EXPECT_EQ(&builtinBasisTables(-1), &builtinBasisTables(0));
+}
+
 TEST(DefaultCompletionMethod, TemporalUnlessTheRatesDoNotStep)
 {
     auto basis = std::make_unique<EigenBasis>();
-    ASSERT_TRUE(EigenBasis::fromTables(builtinBasisTables(), *basis));
+    ASSERT_TRUE(EigenBasis::fromTables(builtinBasisTables(0), *basis));
     ASSERT_EQ(basis->frameRate(), 30.0);
     EXPECT_EQ(defaultCompletionMethod(false, basis.get(), 30.0), CompletionMethod::Temporal);
     EXPECT_EQ(defaultCompletionMethod(false, basis.get(), 15.0), CompletionMethod::Temporal);  // two steps a frame

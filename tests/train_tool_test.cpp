@@ -267,7 +267,7 @@ TEST(TrainTool, TheShippedSplitsListExistingFiles)
         for (const auto &r : train) ASSERT_NE(t, r);
 }
 
-TEST(TrainTool, TheShippedBasesLoadAndTheHeaderIsTheCmuBasis)
+TEST(TrainTool, TheShippedBasesLoadAndTheHeadersAreTheirFiles)
 {
     auto cmu = std::make_unique<EigenBasis>(), bandai = std::make_unique<EigenBasis>();
     const Status cmuLoaded = readBasisFile(test::dataPath("basis/cmu.etb").c_str(), *cmu);
@@ -278,12 +278,15 @@ TEST(TrainTool, TheShippedBasesLoadAndTheHeaderIsTheCmuBasis)
     EXPECT_EQ(bandai->frameRate(), 30.0);
     EXPECT_EQ(cmu->provenance().files, 2u);
     EXPECT_EQ(bandai->provenance().files, 141u);
-    // cmu_basis.hpp is what writeBasisHeader makes of cmu.etb: the two were
-    // trained together (tools/scripts/train-default-bases.sh).
+    // Each *_basis.hpp is what writeBasisHeader makes of its .etb: they are
+    // written together (tools/scripts/train-default-bases.sh).
     const std::string dir = test::makeTempDir("train-header");
     ASSERT_TRUE(writeBasisHeader(*cmu, (dir + "/cmu_basis.hpp").c_str(), "kCmuBasis").isOk());
     EXPECT_TRUE(readBytes(dir + "/cmu_basis.hpp") == readBytes(test::dataPath("basis/cmu_basis.hpp")))
         << "data/basis/cmu_basis.hpp is stale: run tools/scripts/train-default-bases.sh";
+    ASSERT_TRUE(writeBasisHeader(*bandai, (dir + "/bandai_basis.hpp").c_str(), "kBandaiBasis").isOk());
+    EXPECT_TRUE(readBytes(dir + "/bandai_basis.hpp") == readBytes(test::dataPath("basis/bandai_basis.hpp")))
+        << "data/basis/bandai_basis.hpp is stale: run tools/scripts/train-default-bases.sh";
 }
 
 TEST(TrainTool, FoldersExpandToTheirSortedBvhFiles)

@@ -103,9 +103,12 @@ Status chooseBasis(const char *path, const Skeleton &skeleton, EigenBasis &out, 
         usable = true;
         return Status::ok();
     }
-    ET_TRY(EigenBasis::fromTables(builtinBasisTables(), out));
-    usable = out.layoutFor(skeleton).isOk();
-    if (!usable && note) *note = "the built-in basis (CMU 131) does not fit the skeleton";
+    for (int i = 0; i < kBuiltinBases; ++i) {
+        ET_TRY(EigenBasis::fromTables(builtinBasisTables(i), out));
+        usable = out.layoutFor(skeleton).isOk();
+        if (usable) return Status::ok();
+    }
+    if (note) *note = "no built-in basis (CMU 131, Bandai dataset 1) fits the skeleton";
     return Status::ok();
 }
 

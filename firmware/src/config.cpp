@@ -48,6 +48,7 @@ int fields(DaemonConfig &c, Field *out)
         {"model.adaptive", Type::Boolean, &c.model.adaptive, 0, 0, 0},
         {"model.shrinkage", Type::Number, &c.model.shrinkage, 0, 0, 1},
         {"model.prior_weight", Type::Number, &c.model.priorWeight, 0, 0, big},
+        {"model.prior_radius", Type::Number, &c.model.priorRadius, 0, 0, big},
         {"tracker.preset", Type::String, c.tracker.preset, sizeof(c.tracker.preset), 0, 0, "kMaxConfigPreset"},
         {"tracker.features", Type::Integer, &c.tracker.features, 0, 0, kMaxFeaturePoints, "kMaxFeaturePoints"},
         {"tracker.levels", Type::Integer, &c.tracker.levels, 0, 0, kMaxPyramidLevels, "kMaxPyramidLevels"},

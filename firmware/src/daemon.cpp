@@ -68,7 +68,7 @@ Status Daemon::setUp(const DaemonConfig &config)
     const double fps = opened && source_->frameRate() > 0 ? source_->frameRate() : config_.capture.fps;
     chooseCompletion(fps);
     ET_TRY(posture_.configure(tracker_, skeleton_, haveBasis_ ? &basis_ : nullptr, completion_, 1.0 / fps,
-                              config_.model.priorWeight));
+                              config_.model.priorWeight, config_.model.priorRadius));
     ET_TRY(openOutputs(fps));
 
     startNs_ = hal::monotonicNowNs();

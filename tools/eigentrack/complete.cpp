@@ -10,7 +10,7 @@
 
 #include "commands.hpp"
 #include "eigentrack/basis_file.hpp"
-#include "eigentrack/builtin_basis.hpp"
+#include "eigentrack/tracking_setup.hpp"
 #include "eigentrack/host/cli.hpp"
 #include "eigentrack/host/motion.hpp"
 #include "eigentrack/host/posture_data.hpp"
@@ -43,14 +43,17 @@ int run(const host::CommandLine &cl)
     const std::vector<std::string> hides = cl.getAll("hide");
     if (hides.empty()) return host::fail("complete", "--hide J1,J2@A-B is required (see --help)");
 
-    auto basis = std::make_unique<EigenBasis>();
-    // Without --basis: the built-in one (CMU 131's skeleton).
-    const Status loaded = basisPath.empty() ? EigenBasis::fromTables(builtinBasisTables(), *basis)
-                                            : readBasisFile(basisPath.c_str(), *basis);
-    if (!loaded) throw std::runtime_error(loaded.message());
     const CompletionOptions options = completionOptions(cl);
-
     host::Motion motion = host::loadMotion(in);
+
+    auto basis = std::make_unique<EigenBasis>();
+    // Without --basis: the built-in one that fits the skeleton.
+    bool usable = false;
+    const char *note = nullptr;
+    const Status loaded =
+        chooseBasis(basisPath.empty() ? nullptr : basisPath.c_str(), motion.skeleton, *basis, usable, &note);
+    if (!loaded) throw std::runtime_error(loaded.message());
+    if (!usable) return host::fail("complete", in + ": " + note + " (give --basis)");
     if (cl.has("rate")) {
         const double rate = cl.getDouble("rate");
         if (!(rate > 0)) return host::fail("complete", "--rate must be positive, got " + cl.get("rate"));

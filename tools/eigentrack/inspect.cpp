@@ -94,6 +94,12 @@ int run(const host::CommandLine &cl, const std::string &path)
         host::plotSpectrum(cl.get("plot"), *basis, "posture eigenvalue spectrum of " + fs::path(path).filename().string());
         std::printf("plot          %s\n", cl.get("plot").c_str());
     }
+    if (cl.has("header")) {
+        const std::string header = cl.get("header");
+        const Status written = writeBasisHeader(*basis, header.c_str(), cl.get("symbol").c_str());
+        if (!written) throw std::runtime_error(header + ": " + written.message());
+        std::printf("header        %s (symbol %s)\n", header.c_str(), cl.get("symbol").c_str());
+    }
     return 0;
 }
 
@@ -104,10 +110,12 @@ int inspect(int argc, char **argv)
     host::CommandLine cl("inspect",
                          "Prints a posture basis file (.etb): header, joints, training provenance, the kept\n"
                          "eigenvectors and the eigenvalue spectrum.\n"
-                         "usage: eigentrack inspect model.etb [--all] [--plot spectrum.png]");
+                         "usage: eigentrack inspect model.etb [--all] [--plot spectrum.png] [--header basis.hpp --symbol NAME]");
     cl.option("basis", "the .etb file (or give it as the first argument)")
         .flag("all", "list every eigenvalue, not only the first 12")
-        .option("plot", "write the spectrum as a PNG (needs gnuplot)");
+        .option("plot", "write the spectrum as a PNG (needs gnuplot)")
+        .option("header", "also write the basis as a C++ header of constexpr arrays (as train --header)")
+        .option("symbol", "the name of the BasisTables object in --header", "kPostureBasis");
     // `inspect model.etb`: the file may come first, without an option name.
     const bool positional = argc > 1 && std::strncmp(argv[1], "--", 2) != 0;
     if (!cl.parse(argc, argv, positional ? 2 : 1)) return cl.helpShown() ? 0 : 2;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
 
 #include "eigentrack/host/body_parts.hpp"
 
@@ -14,6 +15,9 @@ const char *const kAxisNames[3] = {"x", "y", "z"};
 
 Eigen::Vector3d reflect(const Eigen::Vector3d &v, int axis)
 {
+    // The check also tells the optimiser the index's range (g++ 12 warned
+    // of an out-of-bounds subscript in the inlined copies without it).
+    if (axis < 0 || axis > 2) throw std::logic_error("mirror: axis " + std::to_string(axis) + " is not x, y or z");
     Eigen::Vector3d out = v;
     out[axis] = -out[axis];
     return out;

@@ -84,6 +84,23 @@ variants=(
 )
 robust_sequences="cmu-131_01 bandai-kick"
 
+# The completion's basis must not have seen the test clips either. CMU: the
+# built-in one (131_02 + 131_03). Bandai: the shipped basis' training split
+# without the clips above, trained here (the built-in Bandai basis holds them).
+heldout_basis="$out/bandai-heldout.etb"
+if [ "$have_bandai" = 1 ]; then
+    heldout_list="$out/bandai-train-heldout.txt"
+    cp "$root/data/split/bandai-train.txt" "$heldout_list"
+    for sequence in "${sequences[@]}"; do
+        IFS='|' read -r _ motion _ _ <<<"$sequence"
+        clip=$(basename "$motion")
+        grep -v -x -F "$clip" "$heldout_list" >"$heldout_list.tmp" || true
+        mv "$heldout_list.tmp" "$heldout_list"
+    done
+    "$bin" train --list "$heldout_list" --data "$bandai" --rate 30 --out "$heldout_basis" >"$out/train-heldout.log" 2>&1 ||
+        { echo "benchmark: training $heldout_basis failed (see $out/train-heldout.log)" >&2; exit 1; }
+fi
+
 # A run that takes longer than this (s) has hung: it is recorded as failed.
 track_timeout=600
 
@@ -96,7 +113,8 @@ extract() { sed -n "$1" "$2" | head -n 1 | grep . || echo "-"; }
 # appends one table row per configuration to $rows.
 run_sequence() {
     local label="$1" motion="$2" render_options="$3" training="$4" dir="$5" rows="$6" variant="$7"
-    local limits=() t
+    local limits=() basis=() t
+    case "$motion" in "$bandai"/*) basis=(--basis "$heldout_basis") ;; esac
     for t in $training; do
         if [ "$t" = "$motion" ]; then echo "benchmark: $label trains on its own test clip" >&2; exit 1; fi
         limits+=(--limits-from "$t")
@@ -124,7 +142,7 @@ run_sequence() {
         local tracked="$dir/tracked-$name.bvh" summary="$dir/eval-$name.json" log="$dir/track-$name.log"
         # shellcheck disable=SC2086
         if ! timeout "$track_timeout" "$bin" track --sequence "$dir" --out "$tracked" --log "$dir/track-$name.jsonl" --quiet \
-            $flags "${limits[@]}" >"$log" 2>&1 ||
+            $flags "${limits[@]}" "${basis[@]}" >"$log" 2>&1 ||
             ! "$bin" eval --sequence "$dir" --tracked "$tracked" --json "$summary" >"$dir/eval-$name.log" 2>&1; then
             echo "benchmark: $label $resolution $name: FAILED (see $dir/*-$name.log)" >&2
             echo "| $label |${variant:+ $variant |} $resolution | $name | $frames | failed | | | |" >>"$rows"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Trains the default posture bases shipped in data/basis/ (docs/training.md):
 #   data/basis/cmu.etb and cmu_basis.hpp   CMU 131_02 + 131_03 (data/split/cmu-train.txt), 30 frames/s
-#   data/basis/bandai.etb                  Bandai dataset 1 training split (data/split/bandai-train.txt), 30 frames/s
+#   data/basis/bandai.etb and bandai_basis.hpp  Bandai dataset 1 training split (data/split/bandai-train.txt), 30 frames/s
+# (`eigentrack inspect FILE.etb --header H --symbol S` exports a shipped file again without retraining.)
 # The Bandai basis needs ../shared/data/mocap/bandai-1; without it that one is skipped (and said so).
 # Uses $EIGENTRACK_BUILD (default build/release), which must hold a built tools/eigentrack.
 set -euo pipefail
@@ -28,7 +29,8 @@ cmu_still=LHipJoint,RHipJoint,LeftCollar,RightCollar,lhand,rhand
 
 bandai=../shared/data/mocap/bandai-1
 if [ -d "$bandai" ]; then
-    "$eigentrack" train --list data/split/bandai-train.txt --data "$bandai" --rate 30 --out data/basis/bandai.etb
+    "$eigentrack" train --list data/split/bandai-train.txt --data "$bandai" --rate 30 --out data/basis/bandai.etb \
+        --header data/basis/bandai_basis.hpp --symbol kBandaiBasis
 else
     echo "train-default-bases: $bandai is absent: data/basis/bandai.etb not retrained" >&2
 fi

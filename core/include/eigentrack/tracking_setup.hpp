@@ -16,9 +16,9 @@ Status applyTrackerSetting(TrackerConfig &config, const char *name, double value
 // The names applyTrackerSetting accepts, nullptr-terminated.
 const char *const *trackerSettingNames();
 
-// The basis to complete with: the file at `path`, or the built-in one when
-// path is nullptr or "builtin". usable is false (and note says why) when the
-// built-in basis does not fit the skeleton; a file that does not fit is an
+// The basis to complete with: the file at `path`, or, when path is nullptr
+// or "builtin", the first built-in basis that fits the skeleton. usable is
+// false (and note says why) when none does; a file that does not fit is an
 // error, since it was asked for.
 Status chooseBasis(const char *path, const Skeleton &skeleton, EigenBasis &out, bool &usable, const char **note);
 

@@ -38,6 +38,7 @@ struct DaemonConfig {
         bool adaptive = false;
         double shrinkage = 0.0;
         double priorWeight = 0.0;
+        double priorRadius = 0.0;  // in units of sqrt(m); 0: the prior pulls everywhere
     } model;
     struct Tracker {
         char preset[kMaxConfigPreset] = "default";  // default | paper
