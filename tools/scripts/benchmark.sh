@@ -72,7 +72,8 @@ if [ "$have_bandai" = 1 ]; then
 fi
 
 # Robustness variants, at 320x240 unless the options say otherwise (a later
-# --width/--height wins): name | render options.
+# --width/--height wins): name | render options [| sequences, when not
+# robust_sequences].
 variants=(
     "orientation-light|--lighting orientation"
     "blur-1|--blur 1"
@@ -81,6 +82,10 @@ variants=(
     "person-90px|--person-height-px 90"
     # At 320x240 a walking person 200 px tall leaves the image; 640x480 keeps them in.
     "person-200px|--person-height-px 200 --camera-height-m 1.0 --width 640 --height 480"
+    # A large person at 320x240, framed whole (camera at hip height): the
+    # tracker's pixel constants at the big end of the 90-200 px range
+    # (docs/tracker.md, "Person size").
+    "person-160px|--person-height-px 160 --camera-height-m 0.9|bandai-bye bandai-punch"
 )
 robust_sequences="cmu-131_01 bandai-kick"
 
@@ -158,9 +163,10 @@ for sequence in "${sequences[@]}"; do
         run_sequence "$name" "$motion" "$options --width $w --height $h" "$training" \
             "$out/seq/$name-${w}x$h" "$rows_main" ""
     done
-    if [ "$robustness" = 1 ] && [[ " $robust_sequences " == *" $name "* ]]; then
+    if [ "$robustness" = 1 ]; then
         for variant in "${variants[@]}"; do
-            IFS='|' read -r vname voptions <<<"$variant"
+            IFS='|' read -r vname voptions vsequences <<<"$variant"
+            if [[ " ${vsequences:-$robust_sequences} " != *" $name "* ]]; then continue; fi
             run_sequence "$name" "$motion" "$options --width 320 --height 240 $voptions" "$training" \
                 "$out/seq/$name-$vname" "$rows_robust" "$vname"
         done
