@@ -394,15 +394,16 @@ TEST_F(TrackerBadFrames, PureNoiseFrameLeavesAFinitePose)
 // (steadyMotionRelease), the floor no longer holds the model back sideways.
 
 // The root's mean error (mm) sideways (camera x) and in depth (camera z)
-// over the last 30 of 45 frames of the first pose of Bandai's walk, carried
-// across the image at 2.5 % of the body's height a frame, once the root's
-// motion has counted as steady for a while.
+// over the last 30 frames of the first pose of Bandai's walk, carried along
+// a direction of the camera's frame at this fraction of the body's height a
+// frame, once the root's motion has counted as steady for a while.
 struct CrossingError {
     double sidewaysMm;
     double depthMm;
 };
 
-CrossingError crossTheImage(float steadyMotionRelease)
+CrossingError carryThePose(const Eigen::Vector3d &inCamera, double heightsPerFrame, int frames,
+                           const TrackerConfig &config)
 {
     static const host::Motion walk = host::loadMotion(test::dataPath("bandai/dataset-1_walk_normal_001.bvh"));
     const Skeleton &skeleton = walk.skeleton;
@@ -413,27 +414,25 @@ CrossingError crossTheImage(float steadyMotionRelease)
     EXPECT_TRUE(layout.isOk());
     scene.layout = *layout;
     const int root = scene.layout.rootJoint();
-    const double step = 0.025 * estimateBodyHeight(skeleton);
+    const double step = heightsPerFrame * estimateBodyHeight(skeleton);
     host::Motion still = walk;
     still.frames.resize(1);
     const Camera probe = host::frameCameraForMotion(scene.shape, still, kWidth, kHeight);
-    const Eigen::Vector3d across = probe.R.transpose() * Eigen::Vector3d::UnitX();
+    const Eigen::Vector3d direction = probe.R.transpose() * inCamera;
 
     host::Motion truth = walk;
-    truth.frames.resize(45);
+    truth.frames.resize(frames);
     const Pose start = poseOfFrame(walk, 0);
     std::vector<Pose> poses;
     for (int f = 0; f < truth.frameCount(); ++f) {
         Pose pose = start;
-        pose.translation[root] += (f - truth.frameCount() / 2) * step * across;
+        pose.translation[root] += (f - truth.frameCount() / 2) * step * direction;
         channelsFromPose(skeleton, pose, walk.frames[0].data(), truth.frames[f].data());
         poses.push_back(pose);
     }
     scene.camera = host::frameCameraForMotion(scene.shape, truth, kWidth, kHeight);
-    // The walk is parallel to the image plane: all of it is sideways.
-    EXPECT_NEAR(std::fabs((scene.camera.R * across).x()), 1.0, 1e-6);
-    TrackerConfig config;
-    config.steadyMotionRelease = steadyMotionRelease;
+    // The camera framing the whole path looks the same way as the probe.
+    EXPECT_NEAR((scene.camera.R * direction).dot(inCamera), 1.0, 1e-6);
     configure(scene, config);
     const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera);
     std::vector<std::uint8_t> luma;
@@ -458,6 +457,14 @@ CrossingError crossTheImage(float steadyMotionRelease)
     return error;
 }
 
+// Across the image at 2.5 % of the body's height a frame, 45 frames.
+CrossingError crossTheImage(float steadyMotionRelease)
+{
+    TrackerConfig config;
+    config.steadyMotionRelease = steadyMotionRelease;
+    return carryThePose(Eigen::Vector3d::UnitX(), 0.025, 45, config);
+}
+
 TEST(TrackerCrossing, ReleasedLateralFloorFollowsAPersonCrossingTheImageWithoutLag)
 {
     const CrossingError shared = crossTheImage(0.0f);
@@ -466,6 +473,30 @@ TEST(TrackerCrossing, ReleasedLateralFloorFollowsAPersonCrossingTheImageWithoutL
                 "%.1f / %.1f mm released\n",
                 shared.sidewaysMm, shared.depthMm, released.sidewaysMm, released.depthMm);
     EXPECT_LT(released.sidewaysMm, 0.5 * shared.sidewaysMm);
+}
+
+// ---------------------------------------------------------------------------
+// A person walking straight at the camera. The root hardly moves in the
+// image, so the steady-motion gate stays shut and the depth floor holds the
+// model where it started; the trunk's rows ask for the approach, and
+// depthRelease lets the floor go along the axis while they do.
+
+// Towards the camera at 1 % of the body's height a frame, 90 frames.
+CrossingError approachTheCamera(float depthRelease)
+{
+    TrackerConfig config;
+    config.depthRelease = depthRelease;
+    return carryThePose(-Eigen::Vector3d::UnitZ(), 0.01, 90, config);
+}
+
+TEST(TrackerApproach, DepthReleaseFollowsAPersonWalkingTowardsTheCamera)
+{
+    const CrossingError held = approachTheCamera(0.0f);
+    const CrossingError released = approachTheCamera(1.0f);
+    std::printf("walking towards the camera: root error in depth / sideways %.1f / %.1f mm with the depth floor, "
+                "%.1f / %.1f mm released\n",
+                held.depthMm, held.sidewaysMm, released.depthMm, released.sidewaysMm);
+    EXPECT_LT(released.depthMm, 0.5 * held.depthMm);
 }
 
 }  // namespace

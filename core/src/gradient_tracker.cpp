@@ -100,6 +100,15 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
         }
     }
 
+    // The trunk: joints that carry three or more limbs (pelvis, spine,
+    // chest). Their rows see the body's distance, not a punch or a kick.
+    int leaves[kMaxJoints] = {};
+    for (int j = skeleton_.jointCount() - 1; j >= 0; --j) {
+        if (skeleton_.childCount(j) == 0) ++leaves[j];
+        const int parent = skeleton_.joint(j).parent;
+        if (parent >= 0) leaves[parent] += leaves[j];
+    }
+    for (int j = 0; j < kMaxJoints; ++j) trunk_[j] = j < skeleton_.jointCount() && leaves[j] >= 3;
     bodyHeight_ = estimateBodyHeight(skeleton_);
     ET_TRY(generateSurfaceSamples(shape_, config_.sampleSpacing * bodyHeight_, samples_, kMaxSurfaceSamples,
                                   sampleCount_));
@@ -135,6 +144,7 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     pose_ = previousPose_ = keyframePose_ = initialPose;
     previousRootVelocity_.setZero();
     steadyMotion_ = 0;
+    depthAsk_ = depthRelease_ = 0;
     frame_ = 0;
     failingFrames_ = 0;
     for (int s = 0; s < sampleCount_; ++s) textureValid_[s] = previousValid_[s] = false;
@@ -278,6 +288,10 @@ void GradientTracker::flushMoments()
         for (int a = 0, k = 0; a < 6; ++a)
             for (int c = a; c < 6; ++c, ++k) S(a, c) = S(c, a) = moments.upper[k];
         const Eigen::Map<const Eigen::Matrix<double, 6, 1>> q(moments.rhs);
+        if (trunkMoments_ && trunk_[joint]) {
+            trunkInfo_ += S.bottomRightCorner<3, 3>();
+            trunkRhs_ += q.tail<3>();
+        }
         Eigen::Matrix<double, 3, 6> M[kMaxChainLength + 1];
         Eigen::Matrix<double, 3, 6> MS[kMaxChainLength + 1];
         for (int e = 0; e < chain.count; ++e) {
@@ -771,11 +785,31 @@ void GradientTracker::addPriorRows(const Pose &predicted)
     }
 }
 
-void GradientTracker::releaseLateralFloor(double meanInfo, double translationInfo)
+void GradientTracker::updateDepthAsk()
+{
+    // The root translation's step along its view ray that the trunk's rows
+    // alone ask for, everything else held: a fraction of the distance, so
+    // that it means the same at every range.
+    const Eigen::Vector3d rc = camera_.toCamera(world_.joint[layout_.rootJoint()].t);
+    const double distance = rc.norm();
+    if (distance <= 1e-9) return;
+    const Eigen::Vector3d ray = camera_.R.transpose() * (rc / distance);
+    const double info = ray.dot(trunkInfo_ * ray);
+    const double ask = info > 0 ? ray.dot(trunkRhs_) / info / distance : 0.0;
+    depthAsk_ += config_.depthAskRate * (ask - depthAsk_);
+    const double low = config_.depthAskLow;
+    const double open = low > 0 ? std::clamp((std::fabs(depthAsk_) - low) / low, 0.0, 1.0) : 1.0;
+    // Once the model follows, the trunk stops asking; a steady motion keeps
+    // the release it had.
+    depthRelease_ = std::max(open, std::min(steadyMotion_, depthRelease_));
+}
+
+void GradientTracker::releaseTranslationFloor(double meanInfo, double translationInfo)
 {
     const int to = layout_.translationOffset();
     const double release = std::clamp(static_cast<double>(config_.steadyMotionRelease), 0.0, 1.0) * steadyMotion_;
-    if (to < 0 || release <= 0) return;
+    const double depthRelease = std::clamp(static_cast<double>(config_.depthRelease), 0.0, 1.0) * depthRelease_;
+    if (to < 0 || (release <= 0 && depthRelease <= 0)) return;
     // The image pins the root's direction from the camera and says little
     // about its distance. An isotropic floor then moves a walker on a sphere
     // round the camera: off the optical axis, each step sideways becomes a
@@ -789,6 +823,7 @@ void GradientTracker::releaseLateralFloor(double meanInfo, double translationInf
     const double excess = config_.dampingFloor * (meanInfo - std::max(translationInfo, 0.0));
     if (excess <= 0) return;
     A_.block<3, 3>(to, to) -= release * excess * (Eigen::Matrix3d::Identity() - axis * axis.transpose());
+    A_.block<3, 3>(to, to) -= depthRelease * excess * axis * axis.transpose();
 }
 
 void GradientTracker::solveLevel(int level, int iterations, const Pose &predicted, TrackResult &result)
@@ -803,7 +838,12 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         const int points = buildImageRows(level, sigma);
         const int contour = buildContourRows(level) + buildAttractionRows(level);
         buildFloorRows(level);
+        trunkMoments_ = config_.depthRelease > 0 && level == 0 && it == 0;
+        trunkInfo_.setZero();
+        trunkRhs_.setZero();
         flushMoments();
+        if (trunkMoments_) updateDepthAsk();
+        trunkMoments_ = false;
         if (level == 0) {
             result.residualGrey = sigma;
             result.contourPoints = contour;
@@ -819,7 +859,7 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         const double translationInfo = to >= 0 ? (A_(to, to) + A_(to + 1, to + 1) + A_(to + 2, to + 2)) / 3 : 0.0;
         addPriorRows(predicted);
         for (int p = 0; p < n; ++p) A_(p, p) += config_.damping * A_(p, p) + config_.dampingFloor * meanInfo;
-        releaseLateralFloor(meanInfo, translationInfo);
+        releaseTranslationFloor(meanInfo, translationInfo);
         PoseVector delta = A_.ldlt().solve(b_);
         if (!delta.allFinite()) break;
         // Trust region: no joint turns, and the body does not move, further

@@ -113,6 +113,19 @@ struct TrackerConfig {
     // round the camera. 0 turns it off (docs/tracker.md, "Damping").
     float steadyMotionRelease = 1.0f;
     float steadyMotionRate = 0.2f;
+    // Along the axis the floor stays, except while the trunk (the joints
+    // that carry three or more limbs) asks for a change of depth: the step
+    // its rows ask for along the root's view ray in the first level-0
+    // iteration, as a fraction of the distance, smoothed at depthAskRate per
+    // frame. Past depthAskLow this share of the floor is released (fully at
+    // twice that), and the release is held while the root moves steadily.
+    // An approaching walker is then followed in depth; silhouettes biased
+    // outwards ask for ~0.4 % in place, hence the threshold. Off (0) by
+    // default: it costs the in-place punch ~7 mm (docs/tracker.md,
+    // "Approaching walkers").
+    float depthRelease = 0.0f;
+    float depthAskLow = 0.01f;
+    float depthAskRate = 0.2f;
     float maxRotationStep = 0.2f;    // rad per iteration and joint
     float maxTranslationStepFraction = 0.05f;  // of body height per iteration
 
@@ -240,7 +253,8 @@ private:
     int buildFloorRows(int level);
     bool addContourPoint(int level, int capsule, const Eigen::Vector3d &pCamera, const Eigen::Vector3d &centre);
     void addPriorRows(const Pose &predicted);
-    void releaseLateralFloor(double meanInfo, double translationInfo);
+    void releaseTranslationFloor(double meanInfo, double translationInfo);
+    void updateDepthAsk();
     void accumulate(int joint, const Eigen::Vector3d &pWorld, const Eigen::Vector3d &coupling, float residual,
                     float weight);
     void flushMoments();
@@ -274,8 +288,12 @@ private:
     // The root's displacement in the frame before the last (the last one is
     // pose_ − previousPose_).
     Eigen::Vector3d previousRootVelocity_ = Eigen::Vector3d::Zero();
-    // How steadily the root has been moving, 0 … 1 (predict; releaseLateralFloor).
+    // How steadily the root has been moving, 0 … 1 (predict; releaseTranslationFloor).
     double steadyMotion_ = 0;
+    // The trunk's smoothed depth request and the share of the depth floor it
+    // releases (updateDepthAsk).
+    double depthAsk_ = 0;
+    double depthRelease_ = 0;
     WorldPose world_;
     BodyModel body_;
     Pyramid pyramid_;
@@ -328,6 +346,12 @@ private:
         bool inUse = false;
     };
     RowMoments moments_[kMaxJoints];
+    // The trunk's joints, and the root-translation information and right-hand
+    // side of their rows, summed while trunkMoments_ is set (flushMoments).
+    bool trunk_[kMaxJoints] = {};
+    bool trunkMoments_ = false;
+    Eigen::Matrix3d trunkInfo_ = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d trunkRhs_ = Eigen::Vector3d::Zero();
     int momentJoints_[kMaxJoints];
     int momentJointCount_ = 0;
     // Candidate bins of the unexplained-foreground search (buildAttractionRows).
