@@ -101,7 +101,7 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     }
 
     // The trunk: joints that carry three or more limbs (pelvis, spine,
-    // chest). Their rows see the body's distance, not a punch or a kick.
+    // chest). Their rows see the body's distance more than a punch or a kick.
     int leaves[kMaxJoints] = {};
     for (int j = skeleton_.jointCount() - 1; j >= 0; --j) {
         if (skeleton_.childCount(j) == 0) ++leaves[j];

@@ -121,8 +121,9 @@ struct TrackerConfig {
     // twice that), and the release is held while the root moves steadily.
     // An approaching walker is then followed in depth; silhouettes biased
     // outwards ask for ~0.4 % in place, hence the threshold. Off (0) by
-    // default: it costs the in-place punch ~7 mm (docs/tracker.md,
-    // "Approaching walkers").
+    // default: a lost leg's unexplained foreground asks like an approach,
+    // and on the mean of 8 runs kick lost 28 mm and walk 55 mm
+    // (docs/tracker.md, "Approaching walkers").
     float depthRelease = 0.0f;
     float depthAskLow = 0.01f;
     float depthAskRate = 0.2f;
