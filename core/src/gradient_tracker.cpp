@@ -52,6 +52,7 @@ TrackerConfig TrackerConfig::paper()
     c.useMotionPrior = false;
     c.useJointLimits = false;
     c.useFloorContact = false;
+    c.depthRelease = 0.0f;
     c.loss = RobustLoss::None;
     return c;
 }

@@ -135,11 +135,12 @@ struct TrackerConfig {
     // frame. Past depthAskLow this share of the floor is released (fully at
     // twice that), and the release is held while the root moves steadily.
     // An approaching walker is then followed in depth; silhouettes biased
-    // outwards ask for ~0.4 % in place, hence the threshold. Off (0) by
-    // default: a lost leg's unexplained foreground asks like an approach,
-    // and on the mean of 8 runs kick lost 28 mm and walk 55 mm
-    // (docs/tracker.md, "Approaching walkers").
-    float depthRelease = 0.0f;
+    // outwards ask for ~0.4 % in place, hence the threshold. On by default:
+    // walkers coming towards the camera from 6 m are followed at a fifth of
+    // the error; its price is that a lost leg's unexplained foreground asks
+    // like an approach (kick +28 mm and the side walk +55 mm on the mean of
+    // 8 runs; docs/tracker.md, "Approaching walkers").
+    float depthRelease = 1.0f;
     float depthAskLow = 0.01f;
     float depthAskRate = 0.2f;
     float maxRotationStep = 0.2f;    // rad per iteration and joint
