@@ -138,9 +138,11 @@ constexpr int kRecoverySteps = 3;
 // The specification of issue 2 (the solver recovers δ within 0.5°), which
 // the tracker does not meet yet: the tests that hold it are DISABLED_ until
 // it does (run them with --gtest_also_run_disabled_tests). Measured on
-// 2026-12-14 (docs/tracker.md): perturbed joints end 0.5–3.9° off and
-// untouched thin limbs (elbows, wrists, ankles) wander 2–6° under sensor
-// noise alone. The enabled tests hold the measured behaviour instead, with
+// 2026-12-14 (docs/tracker.md, "Single-frame recovery"): perturbed joints
+// end 0.5–4.1° off, nearly all of it twist about the limb's own axis, and
+// untouched joints 2–6° (on the unchanged frame 1.9°, of which 0.7° is
+// sensor noise and the rest the coarse edge search meeting unseen
+// background). The enabled tests hold the measured behaviour instead, with
 // 1.5× headroom, so that a regression (divergence) still fails.
 constexpr double kRecoveryToleranceDeg = 0.5;
 constexpr double kMeasuredWorstRecoveryDeg = 6.0;
@@ -208,6 +210,19 @@ void makeStillScene(Scene &scene, Pose &pose)
     pose = poseOfFrame(still, 0);
 }
 
+// The part of a joint's rotation error about its own bone (the offset of
+// its first child), degrees: twist, which the texture of a thin limb shows
+// only faintly and a capsule's outline not at all.
+double twistErrorDeg(const Skeleton &skeleton, int joint, const Eigen::Quaterniond &estimate,
+                     const Eigen::Quaterniond &truth)
+{
+    for (int c = 0; c < skeleton.jointCount(); ++c) {
+        if (skeleton.joint(c).parent != joint || skeleton.joint(c).offset.norm() <= 0) continue;
+        return logRotation(truth.inverse() * estimate).dot(skeleton.joint(c).offset.normalized()) / kDeg;
+    }
+    return 0.0;
+}
+
 void checkRecovery(std::uint32_t seed, double toleranceDeg)
 {
     Scene scene;
@@ -224,8 +239,13 @@ void checkRecovery(std::uint32_t seed, double toleranceDeg)
     const std::vector<std::vector<double>> errors = trackSameFrame(scene, before, after, perturbed, label.c_str());
     ASSERT_EQ(errors.size(), static_cast<std::size_t>(kRecoverySteps));
     for (const Perturbation &p : perturbations)
-        std::printf("%s: %s turned %.2f deg, error %.3f deg after step 1, %.3f deg after step %d\n", label.c_str(),
-                    scene.skeleton.joint(p.joint).name, p.angleDeg, errors.front()[p.joint], errors.back()[p.joint],
+        std::printf("%s: %s turned %.2f deg (twist %.2f), error %.3f deg after step 1, %.3f deg (twist %.2f) after "
+                    "step %d\n",
+                    label.c_str(), scene.skeleton.joint(p.joint).name, p.angleDeg,
+                    twistErrorDeg(scene.skeleton, p.joint, before.rotation[p.joint], after.rotation[p.joint]),
+                    errors.front()[p.joint], errors.back()[p.joint],
+                    twistErrorDeg(scene.skeleton, p.joint, scene.tracker->pose().rotation[p.joint],
+                                  after.rotation[p.joint]),
                     kRecoverySteps);
     for (int j = 0; j < scene.skeleton.jointCount(); ++j) {
         if (!scene.layout.isFree(j)) continue;
