@@ -753,7 +753,8 @@ void GradientTracker::addPriorRows(const Pose &predicted)
         // Outside the radius, the gradient of w/2·(d − radius)²: the
         // Gaussian's scaled by 1 − radius/d (its curvature, like IRLS).
         if (prior_->radius > 0.0) {
-            const double distance = prior_->distance(x);
+            // PosturePrior::distance, with the product r already formed.
+            const double distance = std::sqrt(std::max((x - prior_->mean).dot(r), 0.0));
             w *= distance > prior_->radius ? 1.0 - prior_->radius / distance : 0.0;
         }
         for (int i = 0; w > 0.0 && i < pl.jointCount(); ++i) {
