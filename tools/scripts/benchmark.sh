@@ -109,7 +109,9 @@ fi
 # A run that takes longer than this (s) has hung: it is recorded as failed.
 track_timeout=600
 
-configs=("default|" "no-texture|--no-texture" "paper|--config paper")
+# no-limits: the default as the interface's bare command runs it, without
+# --limits-from (docs/tracker.md, "What the limits are worth").
+configs=("default|" "no-limits|" "no-texture|--no-texture" "paper|--config paper")
 
 # number: the first match of a sed expression in a file, or "-".
 extract() { sed -n "$1" "$2" | head -n 1 | grep . || echo "-"; }
@@ -145,9 +147,11 @@ run_sequence() {
         name="${entry%%|*}"
         flags="${entry#*|}"
         local tracked="$dir/tracked-$name.bvh" summary="$dir/eval-$name.json" log="$dir/track-$name.log"
+        local run_limits=("${limits[@]}")
+        if [ "$name" = no-limits ]; then run_limits=(); fi
         # shellcheck disable=SC2086
         if ! timeout "$track_timeout" "$bin" track --sequence "$dir" --out "$tracked" --log "$dir/track-$name.jsonl" --quiet \
-            $flags "${limits[@]}" "${basis[@]}" >"$log" 2>&1 ||
+            $flags ${run_limits[@]+"${run_limits[@]}"} "${basis[@]}" >"$log" 2>&1 ||
             ! "$bin" eval --sequence "$dir" --tracked "$tracked" --json "$summary" >"$dir/eval-$name.log" 2>&1; then
             echo "benchmark: $label $resolution $name: FAILED (see $dir/*-$name.log)" >&2
             echo "| $label |${variant:+ $variant |} $resolution | $name | $frames | failed | | | |" >>"$rows"
