@@ -245,7 +245,7 @@ int track(int argc, char **argv)
         .option("shape", "shape.json (default: capsules from the bone lengths)")
         .option("init-frame", "initial pose = this frame of the skeleton's MOTION", "0")
         .option("basis", "posture eigenbasis (.etb) that completes the joints the image does not show "
-                         "(default: the built-in CMU 131 basis, when it fits the skeleton)")
+                         "(default: the built-in basis that fits the skeleton, CMU 131 or Bandai dataset 1)")
         .option("completion", "mean | paper | least-squares | regularised | temporal (default: temporal; paper with --config paper)")
         .flag("adaptive", "adapt the completion's statistics to the tracked person")
         .option("prior-weight", "weight of the eigenbasis prior in the tracker's normal equations (0: none)")
