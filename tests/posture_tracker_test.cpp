@@ -36,7 +36,7 @@ protected:
     }
 
     std::unique_ptr<Loop> makeLoop(bool withBasis, CompletionMethod method = CompletionMethod::Temporal,
-                                   double priorWeight = 0.0, double priorRadius = 0.0)
+                                   double priorWeight = 0.0, double priorRadius = 0.0, bool complete = true)
     {
         auto loop = std::make_unique<Loop>();
         const Skeleton &skeleton = clip_->motion.skeleton;
@@ -57,7 +57,7 @@ protected:
         CompletionOptions completion;
         completion.method = method;
         const Status status = loop->posture.configure(loop->tracker, skeleton, withBasis ? &loop->basis : nullptr,
-                                                      completion, 1.0 / 30, priorWeight, priorRadius);
+                                                      completion, 1.0 / 30, priorWeight, priorRadius, complete);
         EXPECT_TRUE(status) << status.message();
         return loop;
     }
@@ -236,6 +236,57 @@ TEST_F(PostureTrackerTest, ThePosturePriorPullsOnlyBeyondItsRadius)
     const double partly = distanceAfterTracking(*halfway);
     EXPECT_LT(partly, free);
     EXPECT_GT(partly, pulled);
+}
+
+// `eigentrack track --no-completion` with the default prior: the frozen
+// baseline on the same tracker. The basis pulls the posture but completes
+// nothing.
+TEST_F(PostureTrackerTest, APriorWithoutCompletionHoldsHiddenJointsAndStillPulls)
+{
+    const double weight = 10.0;
+    auto heldLoop = makeLoop(true, CompletionMethod::Temporal, weight, 0.0, false);
+    EXPECT_TRUE(heldLoop->posture.hasBasis());
+    EXPECT_FALSE(heldLoop->posture.completes());
+    EXPECT_EQ(heldLoop->posture.prior().weight, weight);
+    ASSERT_TRUE(heldLoop->posture.initialize(clip_->frame(0), clip_->truth(0)));
+    PostureFrame out;
+    for (int i = 1; i < 10; ++i) ASSERT_TRUE(heldLoop->posture.track(clip_->frame(i), out));
+    // Every joint hidden in two frames in a row is not moved by the second.
+    const int joints = clip_->motion.skeleton.jointCount();
+    int held = 0;
+    bool wasHidden[kMaxJoints] = {};
+    for (int i = 10; i < 20; ++i) {
+        const std::vector<std::uint8_t> frame = covered(*clip_, i);
+        const Pose before = heldLoop->posture.pose();
+        ASSERT_TRUE(heldLoop->posture.track(ImageView<const std::uint8_t>(frame.data(), clip_->camera.width,
+                                                                          clip_->camera.height),
+                                            out));
+        EXPECT_EQ(out.completion.hidden, 0) << i;
+        for (int j = 0; j < joints; ++j) {
+            if (out.completed[j] && wasHidden[j]) {
+                EXPECT_LT(before.rotation[j].angularDistance(heldLoop->posture.pose().rotation[j]), 1e-4)
+                    << "frame " << i << " joint " << j;
+                ++held;
+            }
+            wasHidden[j] = out.completed[j];
+        }
+    }
+    EXPECT_GE(held, 4);
+
+    // The prior acts as with completion: the same clip, uncovered, ends
+    // nearer the basis' mean than without it.
+    auto none = makeLoop(false);
+    auto pulled = makeLoop(true, CompletionMethod::Temporal, weight, 0.0, false);
+    const PosturePrior &prior = pulled->posture.prior();
+    auto distanceAfterTracking = [&](Loop &loop) {
+        EXPECT_TRUE(loop.posture.initialize(clip_->frame(0), clip_->truth(0)));
+        PostureFrame frame;
+        for (int i = 1; i < 12; ++i) EXPECT_TRUE(loop.posture.track(clip_->frame(i), frame));
+        PostureVector x;
+        prior.layout.postureFromPose(loop.posture.pose(), x);
+        return prior.distance(x);
+    };
+    EXPECT_LT(distanceAfterTracking(*pulled), 0.9 * distanceAfterTracking(*none));
 }
 
 TEST_F(PostureTrackerTest, RejectsANegativeOrNonFinitePrior)

@@ -7,7 +7,7 @@ namespace eigentrack {
 
 Status PostureTracker::configure(GradientTracker &tracker, const Skeleton &skeleton, const EigenBasis *basis,
                                  const CompletionOptions &options, double frameInterval, double priorWeight,
-                                 double priorRadius)
+                                 double priorRadius, bool complete)
 {
     if (!(frameInterval > 0.0) || !std::isfinite(frameInterval))
         return Status::error(EINVAL, "frame interval %g s is not positive", frameInterval);
@@ -17,14 +17,16 @@ Status PostureTracker::configure(GradientTracker &tracker, const Skeleton &skele
     tracker_ = &tracker;
     skeleton_ = &skeleton;
     basis_ = basis;
+    complete_ = complete;
     frameInterval_ = frameInterval;
+    tracker.setPosturePrior(nullptr);
     if (!basis) return Status::ok();
     Expected<PostureLayout> layout = basis->layoutFor(skeleton);
     ET_TRY(layout.status());
     layout_ = *layout;
     // Basis joints the tracker keeps fixed count as observed: their value
     // (the initial pose's) is known.
-    if (options.method == CompletionMethod::Temporal) {
+    if (complete && options.method == CompletionMethod::Temporal) {
         const double steps = basis->frameRate() * frameInterval;
         if (std::fabs(steps - std::round(steps)) > 0.1 || std::round(steps) < 1)
             return Status::error(EINVAL,
@@ -32,8 +34,7 @@ Status PostureTracker::configure(GradientTracker &tracker, const Skeleton &skele
                                  "of its steps (train it at this rate, or use a per-frame method)",
                                  basis->frameRate(), frameInterval);
     }
-    ET_TRY(completer_.configure(*basis, options));
-    tracker.setPosturePrior(nullptr);
+    if (complete) ET_TRY(completer_.configure(*basis, options));
     if (priorWeight > 0.0) {
         prior_.layout = layout_;
         prior_.mean = basis->mean();
@@ -59,7 +60,7 @@ Status PostureTracker::initialize(const ImageView<const std::uint8_t> &frame, co
 {
     if (!tracker_) return Status::error(EINVAL, "posture tracker used before configure()");
     ET_TRY(tracker_->initialize(frame, initialPose));
-    if (!basis_) return Status::ok();
+    if (!completes()) return Status::ok();
     completer_.reset();
     layout_.postureFromPose(initialPose, posture_);
     Expected<Completion> first = completer_.complete(posture_, PostureMask::all(layout_.size()), 0.0);
@@ -76,7 +77,7 @@ Status PostureTracker::track(const ImageView<const std::uint8_t> &frame, Posture
                            j != tracker_->layout().rootJoint();
         out.completedJoints += out.completed[j];
     }
-    if (!basis_) return Status::ok();
+    if (!completes()) return Status::ok();
 
     layout_.postureFromPose(tracker_->pose(), posture_);
     PostureMask mask = PostureMask::all(layout_.size());

@@ -67,8 +67,10 @@ Status Daemon::setUp(const DaemonConfig &config)
     if (!opened && spec->kind == hal::SourceKind::File) return opened;
     const double fps = opened && source_->frameRate() > 0 ? source_->frameRate() : config_.capture.fps;
     chooseCompletion(fps);
-    ET_TRY(posture_.configure(tracker_, skeleton_, haveBasis_ ? &basis_ : nullptr, completion_, 1.0 / fps,
-                              config_.model.priorWeight, config_.model.priorRadius));
+    // The paper's method has no posture prior.
+    const double priorWeight = std::strcmp(config_.tracker.preset, "paper") == 0 ? 0.0 : config_.model.priorWeight;
+    ET_TRY(posture_.configure(tracker_, skeleton_, haveBasis_ ? &basis_ : nullptr, completion_, 1.0 / fps, priorWeight,
+                              config_.model.priorRadius));
     ET_TRY(openOutputs(fps));
 
     startNs_ = hal::monotonicNowNs();

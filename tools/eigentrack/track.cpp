@@ -155,16 +155,25 @@ int run(const host::CommandLine &cl)
     const TrackerConfig config = configFromCommandLine(cl);
     check(session->tracker.configure(skeleton, shape, *layout, *camera, config, haveLimits ? &limits : nullptr));
     const double fps = session->video.frameRate();
-    // Without --basis, the built-in one when it fits the skeleton.
-    bool completing = !cl.flagSet("no-completion");
-    if (completing) {
+    // The basis completes the hidden joints and, unless the paper's method
+    // is asked for, holds the posture as a prior; without --basis, the
+    // built-in one when it fits the skeleton.
+    const bool paper = cl.get("config") == "paper";
+    const double priorWeight = cl.has("prior-weight") ? cl.getDouble("prior-weight") : paper ? 0.0 : kDefaultPriorWeight;
+    const double priorRadius = cl.has("prior-radius") ? cl.getDouble("prior-radius") : kDefaultPriorRadius;
+    const bool wantCompletion = !cl.flagSet("no-completion");
+    bool haveBasis = false;
+    if (wantCompletion || priorWeight > 0) {
         const char *note = nullptr;
-        check(chooseBasis(cl.has("basis") ? cl.get("basis").c_str() : nullptr, skeleton, session->basis, completing,
+        check(chooseBasis(cl.has("basis") ? cl.get("basis").c_str() : nullptr, skeleton, session->basis, haveBasis,
                           &note));
-        if (note) std::fprintf(stderr, "track: %s: hidden joints keep their last value (give --basis)\n", note);
+        if (note)
+            std::fprintf(stderr, "track: %s: hidden joints keep their last value, no posture prior (give --basis)\n",
+                         note);
     }
+    const bool completing = wantCompletion && haveBasis;
     CompletionOptions completion;
-    completion.method = defaultCompletionMethod(cl.get("config") == "paper", completing ? &session->basis : nullptr, fps);
+    completion.method = defaultCompletionMethod(paper, completing ? &session->basis : nullptr, fps);
     if (cl.has("completion")) {
         Expected<CompletionMethod> method = parseCompletionMethod(cl.get("completion").c_str());
         check(method.status(), "--completion");
@@ -175,11 +184,9 @@ int run(const host::CommandLine &cl)
     }
     completion.adaptive = cl.flagSet("adaptive");
     if (cl.has("shrinkage")) completion.shrinkage = cl.getDouble("shrinkage");
-    const double priorWeight = cl.has("prior-weight") ? cl.getDouble("prior-weight") : 0.0;
-    const double priorRadius = cl.has("prior-radius") ? cl.getDouble("prior-radius") : 0.0;
-    check(session->posture.configure(session->tracker, skeleton, completing ? &session->basis : nullptr, completion,
-                                     1.0 / fps, priorWeight, priorRadius),
-          completing ? cl.get("basis") : "");
+    check(session->posture.configure(session->tracker, skeleton, haveBasis ? &session->basis : nullptr, completion,
+                                     1.0 / fps, priorWeight, priorRadius, completing),
+          haveBasis ? cl.get("basis") : "");
 
     const std::string outPath = cl.get("out");
     BvhWriter writer;
@@ -248,10 +255,12 @@ int track(int argc, char **argv)
                          "(default: the built-in basis that fits the skeleton, CMU 131 or Bandai dataset 1)")
         .option("completion", "mean | paper | least-squares | regularised | temporal (default: temporal; paper with --config paper)")
         .flag("adaptive", "adapt the completion's statistics to the tracked person")
-        .option("prior-weight", "weight of the eigenbasis prior in the tracker's normal equations (0: none)")
-        .option("prior-radius", "Mahalanobis distance, in units of sqrt(parameters), within which the prior does not pull")
+        .option("prior-weight", "weight of the eigenbasis prior in the tracker's normal equations (0: none; default 10, "
+                                "0 with --config paper)")
+        .option("prior-radius", "Mahalanobis distance, in units of sqrt(parameters), within which the prior does not pull "
+                                "(default 3; 0: it pulls everywhere)")
         .option("shrinkage", "shrink the basis covariance towards its diagonal by this share (0..1)")
-        .flag("no-completion", "hidden joints keep their last observed value")
+        .flag("no-completion", "hidden joints keep their last observed value (the basis still gives the prior)")
         .option("out", "tracked motion (BVH)")
         .option("log", "per-frame JSON-lines log")
         .option("config", "tracker configuration: default | paper", "default")

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The tracker's development loop (docs/tracker.md): seven short renders of
 # the accuracy benchmark's motions, rendered once and cached, tracked with
-# `--no-completion` and joint limits from three clips of the same kind of
-# motion, scored with `eigentrack eval`; one line per sequence.
+# `--no-completion` (the posture prior from a basis that has not seen the
+# clips, but no completion) and joint limits from three clips of the same
+# kind of motion, scored with `eigentrack eval`; one line per sequence.
 #
 #   tools/scripts/dev-loop.sh TAG SEQ[,SEQ...] [WxH] [track options...]
 #   tools/scripts/dev-loop.sh --summary TAG...
@@ -39,12 +40,25 @@ if [ "${1:-}" = "--summary" ]; then
     done
     exit 0
 fi
-usage() { sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; }
+usage() { sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; }
 if [ "${1:-}" = "-h" ] || [ "${1:-}" = "--help" ]; then usage; exit 0; fi
 if [ $# -lt 2 ]; then usage >&2; exit 2; fi
 if [ ! -x "$bin" ]; then
     echo "dev-loop: $bin is missing: build the tools first (cmake --build <build> --target eigentrack)" >&2
     exit 1
+fi
+
+# The posture prior's basis must not have seen the test clips: the Bandai
+# training split without the six clips below (as benchmark.sh does), trained
+# once. CMU's built-in basis (131_02 + 131_03) has not seen 131_01.
+bandai_data="$root/../shared/data/mocap/bandai-1"
+heldout="$out/bandai-heldout.etb"
+if [ ! -f "$heldout" ] || [ "$bin" -nt "$heldout" ]; then
+    mkdir -p "$out"
+    grep -v -e walk_normal_001 -e bow_normal_001 -e bye_normal_001 -e kick_normal_001 -e dance-short_normal_001 \
+        -e punch_normal_002 "$root/data/split/bandai-train.txt" >"$out/bandai-train-heldout.txt"
+    "$bin" train --list "$out/bandai-train-heldout.txt" --data "$bandai_data" --rate 30 --out "$heldout" \
+        >"$out/train-heldout.log" 2>&1 || { echo "dev-loop: training $heldout failed (see $out/train-heldout.log)" >&2; exit 1; }
 fi
 
 tag="$1"; seqs="$2"; shift 2
@@ -77,11 +91,13 @@ for s in ${seqs//,/ }; do
     fi
     limits=()
     for x in $t; do limits+=(--limits-from "$x"); done
+    basis=()
+    if [ "$s" != cmu ]; then basis=(--basis "$heldout"); fi
     if [ -n "${LIMITS_BANDAI:-}" ] && [ "$s" != cmu ]; then limits=(--limits-from "$LIMITS_BANDAI"); fi
     if [ -n "${NOLIMITS:-}" ]; then limits=(); fi
     # shellcheck disable=SC2086 # DEV is an option list
     if ! "$bin" track --sequence "$d" --out "$d/tracked-$tag.bvh" --log "$d/track-$tag.jsonl" --quiet \
-        ${limits[@]+"${limits[@]}"} ${DEV:---no-completion} "$@" >"$d/track-$tag.log" 2>&1; then
+        ${limits[@]+"${limits[@]}"} ${basis[@]+"${basis[@]}"} ${DEV:---no-completion} "$@" >"$d/track-$tag.log" 2>&1; then
         echo "dev-loop: tracking $s failed (see $d/track-$tag.log)" >&2; continue
     fi
     "$bin" eval --sequence "$d" --tracked "$d/tracked-$tag.bvh" --json "$d/eval-$tag.json" --csv "$d/eval-$tag.csv" \

@@ -30,20 +30,25 @@ struct PostureFrame {
 
 class PostureTracker {
 public:
-    // basis may be nullptr (no completion). frameInterval: seconds between
-    // frames (the temporal completion needs it to match the basis' rate).
-    // priorWeight > 0 also puts the basis' Gaussian into the tracker's normal
-    // equations (PosturePrior; shrinkage as CompletionOptions::shrinkage);
-    // priorRadius > 0 makes it pull only beyond that Mahalanobis distance,
-    // in units of √m (the distance a training posture has on average).
+    // basis may be nullptr (no completion, no prior). frameInterval: seconds
+    // between frames (the temporal completion needs it to match the basis'
+    // rate). priorWeight > 0 also puts the basis' Gaussian into the tracker's
+    // normal equations (PosturePrior; shrinkage as
+    // CompletionOptions::shrinkage); priorRadius > 0 makes it pull only
+    // beyond that Mahalanobis distance, in units of √m (the distance a
+    // training posture has on average). complete = false keeps the basis
+    // for the prior alone: hidden joints keep their last value (the frozen
+    // baseline, with the same tracker).
     Status configure(GradientTracker &tracker, const Skeleton &skeleton, const EigenBasis *basis,
                      const CompletionOptions &options, double frameInterval, double priorWeight = 0.0,
-                     double priorRadius = 0.0);
+                     double priorRadius = 0.0, bool complete = true);
     Status initialize(const ImageView<const std::uint8_t> &frame, const Pose &initialPose);
     Status track(const ImageView<const std::uint8_t> &frame, PostureFrame &out);
 
     const Pose &pose() const { return tracker_->pose(); }
     bool hasBasis() const { return basis_ != nullptr; }
+    // Hidden joints are completed from the basis (not only held).
+    bool completes() const { return basis_ != nullptr && complete_; }
     const PostureLayout &layout() const { return layout_; }
     // The posture prior in the tracker's normal equations (weight 0: none).
     const PosturePrior &prior() const { return prior_; }
@@ -52,6 +57,7 @@ private:
     GradientTracker *tracker_ = nullptr;
     const Skeleton *skeleton_ = nullptr;
     const EigenBasis *basis_ = nullptr;
+    bool complete_ = true;
     double frameInterval_ = 0.0;
     PostureLayout layout_;
     PostureCompleter completer_;

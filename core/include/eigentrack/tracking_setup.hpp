@@ -1,7 +1,7 @@
 #pragma once
 // The choices `eigentrack track` and eigentrackd make the same way, in one
-// place: tracker settings by name, which basis to use, and which completion
-// method suits the video.
+// place: tracker settings by name, which basis to use, which completion
+// method suits the video, and the posture prior.
 
 #include "eigentrack/eigen_basis.hpp"
 #include "eigentrack/gradient_tracker.hpp"
@@ -26,5 +26,15 @@ Status chooseBasis(const char *path, const Skeleton &skeleton, EigenBasis &out, 
 // whole multiple of the video's, which the temporal model needs: then the
 // per-frame regularised method.
 CompletionMethod defaultCompletionMethod(bool paperTracker, const EigenBasis *basis, double fps);
+
+// Their posture prior (PostureTracker::configure), off for the paper's
+// method: beyond 3·√m of the basis' mean, a pull ten times the image's
+// information.
+// A tracked posture that is right stays within about 2.5·√m even for a
+// style the basis never saw; a lost one wanders to 5–20·√m. Measured in
+// docs/tracker.md, "The posture prior as a default": walks and kicks lose
+// a third to a half of their error, a punch gains a fifth.
+inline constexpr double kDefaultPriorWeight = 10.0;
+inline constexpr double kDefaultPriorRadius = 3.0;
 
 }  // namespace eigentrack

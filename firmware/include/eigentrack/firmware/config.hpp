@@ -7,6 +7,7 @@
 // line and column (or the --set argument).
 
 #include "eigentrack/status.hpp"
+#include "eigentrack/tracking_setup.hpp"
 
 namespace eigentrack::firmware {
 
@@ -37,8 +38,9 @@ struct DaemonConfig {
         char completion[kMaxConfigMethod] = {};  // "": temporal (paper with tracker.preset paper)
         bool adaptive = false;
         double shrinkage = 0.0;
-        double priorWeight = 0.0;
-        double priorRadius = 0.0;  // in units of sqrt(m); 0: the prior pulls everywhere
+        // The posture prior (PostureTracker); the paper preset turns it off.
+        double priorWeight = kDefaultPriorWeight;
+        double priorRadius = kDefaultPriorRadius;  // in units of sqrt(m); 0: the prior pulls everywhere
     } model;
     struct Tracker {
         char preset[kMaxConfigPreset] = "default";  // default | paper
