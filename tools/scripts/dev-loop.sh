@@ -16,8 +16,8 @@
 # Environment: EIGENTRACK_BUILD (default build/release) holds
 # tools/eigentrack; DEV replaces --no-completion; LIMITS_BANDAI (a file or
 # folder) replaces the Bandai sequences' joint-limit clips, NOLIMITS=1
-# drops the limits; RENDER_EXTRA adds render options (a cached render is
-# not redone: use another output folder, DEV_LOOP_OUT).
+# drops the limits; RENDER_EXTRA adds render options (those renders are
+# cached in SEQ-WxH-<hash of the options>); DEV_LOOP_OUT replaces out/dev-loop.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -31,7 +31,7 @@ if [ "${1:-}" = "--summary" ]; then
     for tag in "$@"; do
         printf '%-10s' "$tag"
         for s in $sequences; do
-            f="$out/seq/$s-$size/eval-$tag.json"
+            f="$out/seq/$s-$size${RENDER_EXTRA:+-$(printf '%s' "$RENDER_EXTRA" | md5sum | cut -c1-8)}/eval-$tag.json"
             [ -f "$f" ] || continue
             read -r mean p95 < <(sed -n 's/.*"mpjpe_mm": {"mean": \([^,]*\),.*"p95": \([^,]*\),.*/\1 \2/p' "$f")
             printf ' %s %5.0f/%-5.0f' "$s" "$mean" "$p95"
@@ -82,7 +82,8 @@ for s in ${seqs//,/ }; do
                t="${b}_punch_normal_001.bvh ${b}_slash_normal_001.bvh ${b}_slash_normal_002.bvh" ;;
         *) echo "dev-loop: unknown sequence '$s' (one of: $sequences)" >&2; exit 2 ;;
     esac
-    d="$out/seq/$s-$size"
+    # Renders with extra options are cached apart, under a hash of them.
+    d="$out/seq/$s-$size${RENDER_EXTRA:+-$(printf '%s' "$RENDER_EXTRA" | md5sum | cut -c1-8)}"
     if [ ! -f "$d/video.y4m" ]; then
         mkdir -p "$d"
         # shellcheck disable=SC2086 # option lists
