@@ -2,8 +2,10 @@
 // the completion method for a video's rate.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <memory>
+#include <string>
 
 #include "eigentrack/bvh.hpp"
 #include "eigentrack/builtin_basis.hpp"
@@ -31,6 +33,26 @@ TEST(TrackerSetting, SetsFieldsByTheirDocumentedNames)
         sawOccluderMemory |= !std::strcmp(*name, "occluder_memory_frames");
     EXPECT_GT(n, 30);
     EXPECT_TRUE(sawOccluderMemory);
+}
+
+TEST(CompletionSetting, SetsOptionsByTheirDocumentedKeys)
+{
+    CompletionOptions options;
+    ASSERT_TRUE(applyCompletionSetting(options, "r", 0.5));
+    ASSERT_TRUE(applyCompletionSetting(options, "obs-var", 1e-3));
+    ASSERT_TRUE(applyCompletionSetting(options, "learn-dynamics", 0));
+    ASSERT_TRUE(applyCompletionSetting(options, "adaptive", 1));
+    EXPECT_EQ(options.meanReversion, 0.5);
+    EXPECT_EQ(options.observationVariance, 1e-3);
+    EXPECT_FALSE(options.learnDynamics);
+    EXPECT_TRUE(options.adaptive);
+    EXPECT_STREQ(applyCompletionSetting(options, "adaptive", 0.5).message(),
+                 "completion setting 'adaptive' is 0 or 1, not 0.5");
+    EXPECT_EQ(std::string(applyCompletionSetting(options, "obs_var", 1).message())
+                  .rfind("unknown completion setting 'obs_var' (r, obs-var,", 0),
+              0u);
+    EXPECT_FALSE(applyCompletionSetting(options, "r", std::nan("")));
+    EXPECT_EQ(options.meanReversion, 0.5);
 }
 
 TEST(ChooseBasis, TheBuiltInsFitCmuAndBandaiButNoOtherSkeleton)

@@ -64,7 +64,51 @@ constexpr Setting kSettings[] = {
 
 constexpr int kSettingCount = sizeof kSettings / sizeof kSettings[0];
 
+// The temporal completion's options by the keys of docs/completion.md
+// (complete-bench --variant, track --completion-set); flags take 0 or 1.
+struct CompletionSetting {
+    const char *key;
+    double CompletionOptions::*real;
+    bool CompletionOptions::*flag;
+};
+
+constexpr CompletionSetting kCompletionSettings[] = {
+    {"r", &CompletionOptions::meanReversion, nullptr},
+    {"obs-var", &CompletionOptions::observationVariance, nullptr},
+    {"adaptive", nullptr, &CompletionOptions::adaptive},
+    {"learn-dynamics", nullptr, &CompletionOptions::learnDynamics},
+    {"dynamics-prior", &CompletionOptions::dynamicsPriorFrames, nullptr},
+    {"dynamics-half-life", &CompletionOptions::dynamicsHalfLifeFrames, nullptr},
+    {"gap-refit", nullptr, &CompletionOptions::refitAtGapStart},
+    {"kappa", &CompletionOptions::dynamicsShrinkagePerParameter, nullptr},
+    {"blend", nullptr, &CompletionOptions::learnBlend},
+    {"blend-prior", &CompletionOptions::blendPriorGaps, nullptr},
+    {"blend-half-life", &CompletionOptions::blendHalfLifeGaps, nullptr},
+    {"recent", &CompletionOptions::recentAverageFrames, nullptr},
+    {"shrinkage", &CompletionOptions::shrinkage, nullptr},
+};
+
 }  // namespace
+
+Status applyCompletionSetting(CompletionOptions &options, const char *key, double value)
+{
+    if (!std::isfinite(value)) return Status::error(EINVAL, "completion setting '%s': %g is not finite", key, value);
+    for (const CompletionSetting &s : kCompletionSettings) {
+        if (std::strcmp(s.key, key) != 0) continue;
+        if (s.real) {
+            options.*s.real = value;
+        } else {
+            if (value != 0 && value != 1)
+                return Status::error(EINVAL, "completion setting '%s' is 0 or 1, not %g", key, value);
+            options.*s.flag = value != 0;
+        }
+        return Status::ok();
+    }
+    return Status::error(EINVAL,
+                         "unknown completion setting '%s' (r, obs-var, adaptive, learn-dynamics, dynamics-prior, "
+                         "dynamics-half-life, gap-refit, kappa, blend, blend-prior, blend-half-life, recent, shrinkage)",
+                         key);
+}
 
 Status applyTrackerSetting(TrackerConfig &config, const char *name, double value)
 {

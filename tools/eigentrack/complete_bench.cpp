@@ -19,6 +19,7 @@
 #include "eigentrack/host/completion_benchmark.hpp"
 #include "eigentrack/host/posture_data.hpp"
 #include "eigentrack/shape.hpp"
+#include "eigentrack/tracking_setup.hpp"
 
 namespace eigentrack::cli {
 
@@ -84,22 +85,8 @@ host::BenchmarkMethod temporalVariant(const std::string &variant)
         const double value = std::strtod(text.c_str(), &end);
         if (text.empty() || *end != '\0')
             throw std::runtime_error("--variant " + variant + ": '" + item + "' is not KEY=NUMBER");
-        CompletionOptions &o = method.options;
-        if (key == "r") o.meanReversion = value;
-        else if (key == "obs-var") o.observationVariance = value;
-        else if (key == "adaptive") o.adaptive = value != 0;
-        else if (key == "learn-dynamics") o.learnDynamics = value != 0;
-        else if (key == "dynamics-prior") o.dynamicsPriorFrames = value;
-        else if (key == "dynamics-half-life") o.dynamicsHalfLifeFrames = value;
-        else if (key == "gap-refit") o.refitAtGapStart = value != 0;
-        else if (key == "kappa") o.dynamicsShrinkagePerParameter = value;
-        else if (key == "blend") o.learnBlend = value != 0;
-        else if (key == "blend-prior") o.blendPriorGaps = value;
-        else if (key == "blend-half-life") o.blendHalfLifeGaps = value;
-        else if (key == "recent") o.recentAverageFrames = value;
-        else throw std::runtime_error("--variant: unknown key '" + key + "' (r, obs-var, adaptive, learn-dynamics, "
-                                      "dynamics-prior, dynamics-half-life, gap-refit, kappa, blend, blend-prior, "
-                                      "blend-half-life, recent)");
+        const Status set = applyCompletionSetting(method.options, key.c_str(), value);
+        if (!set) throw std::runtime_error("--variant " + variant + ": " + set.message());
     }
     return method;
 }

@@ -7,6 +7,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "commands.hpp"
@@ -41,6 +42,18 @@ void check(const Status &status, const std::string &context = "")
     if (!status.isOk()) throw std::runtime_error(context.empty() ? status.message() : context + ": " + status.message());
 }
 
+// NAME=NUMBER, as --set and --completion-set take it.
+std::pair<std::string, double> numericAssignment(const std::string &option, const std::string &assignment)
+{
+    const auto eq = assignment.find('=');
+    const std::string name = assignment.substr(0, eq);
+    char *end = nullptr;
+    const std::string value = eq == std::string::npos ? "" : assignment.substr(eq + 1);
+    const double v = std::strtod(value.c_str(), &end);
+    if (value.empty() || *end) throw std::runtime_error(option + " " + name + ": '" + value + "' is not a number");
+    return {name, v};
+}
+
 TrackerConfig configFromCommandLine(const host::CommandLine &cl)
 {
     const std::string preset = cl.get("config");
@@ -56,13 +69,8 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
     if (cl.flagSet("no-occlusion")) config.detectOcclusion = false;
     // --set name=value for the numeric fields of TrackerConfig.
     for (const std::string &assignment : cl.getAll("set")) {
-        const auto eq = assignment.find('=');
-        const std::string name = assignment.substr(0, eq);
-        char *end = nullptr;
-        const std::string value = eq == std::string::npos ? "" : assignment.substr(eq + 1);
-        const double v = std::strtod(value.c_str(), &end);
-        if (value.empty() || *end) throw std::runtime_error("--set " + name + ": '" + value + "' is not a number");
-        check(applyTrackerSetting(config, name.c_str(), v), "--set");
+        const auto [name, value] = numericAssignment("--set", assignment);
+        check(applyTrackerSetting(config, name.c_str(), value), "--set");
     }
     if (cl.has("features")) config.maxFeatures = cl.getInt("features");
     if (cl.has("levels")) config.levels = cl.getInt("levels");
@@ -184,6 +192,10 @@ int run(const host::CommandLine &cl)
     }
     completion.adaptive = cl.flagSet("adaptive");
     if (cl.has("shrinkage")) completion.shrinkage = cl.getDouble("shrinkage");
+    for (const std::string &assignment : cl.getAll("completion-set")) {
+        const auto [key, value] = numericAssignment("--completion-set", assignment);
+        check(applyCompletionSetting(completion, key.c_str(), value), "--completion-set");
+    }
     check(session->posture.configure(session->tracker, skeleton, haveBasis ? &session->basis : nullptr, completion,
                                      1.0 / fps, priorWeight, priorRadius, completing),
           haveBasis ? cl.get("basis") : "");
@@ -255,6 +267,8 @@ int track(int argc, char **argv)
                          "(default: the built-in basis that fits the skeleton, CMU 131 or Bandai dataset 1)")
         .option("completion", "mean | paper | least-squares | regularised | temporal (default: temporal; paper with --config paper)")
         .flag("adaptive", "adapt the completion's statistics to the tracked person")
+        .option("completion-set", "KEY=NUMBER: one completion option by its key in docs/completion.md (r, obs-var, "
+                                  "learn-dynamics, ...; repeatable)")
         .option("prior-weight", "weight of the eigenbasis prior in the tracker's normal equations (0: none; default 10, "
                                 "0 with --config paper)")
         .option("prior-radius", "Mahalanobis distance, in units of sqrt(parameters), within which the prior does not pull "

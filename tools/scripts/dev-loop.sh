@@ -55,8 +55,9 @@ bandai_data="$root/../shared/data/mocap/bandai-1"
 heldout="$out/bandai-heldout.etb"
 if [ ! -f "$heldout" ] || [ "$bin" -nt "$heldout" ]; then
     mkdir -p "$out"
-    grep -v -e walk_normal_001 -e bow_normal_001 -e bye_normal_001 -e kick_normal_001 -e dance-short_normal_001 \
-        -e punch_normal_002 "$root/data/split/bandai-train.txt" >"$out/bandai-train-heldout.txt"
+    grep -v -x -F -e dataset-1_walk_normal_001.bvh -e dataset-1_bow_normal_001.bvh -e dataset-1_bye_normal_001.bvh \
+        -e dataset-1_kick_normal_001.bvh -e dataset-1_dance-short_normal_001.bvh -e dataset-1_punch_normal_002.bvh \
+        "$root/data/split/bandai-train.txt" >"$out/bandai-train-heldout.txt"
     "$bin" train --list "$out/bandai-train-heldout.txt" --data "$bandai_data" --rate 30 --out "$heldout" \
         >"$out/train-heldout.log" 2>&1 || { echo "dev-loop: training $heldout failed (see $out/train-heldout.log)" >&2; exit 1; }
 fi

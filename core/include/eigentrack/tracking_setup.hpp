@@ -16,6 +16,11 @@ Status applyTrackerSetting(TrackerConfig &config, const char *name, double value
 // The names applyTrackerSetting accepts, nullptr-terminated.
 const char *const *trackerSettingNames();
 
+// Sets one CompletionOptions field by its key in docs/completion.md
+// ("r", "obs-var", "learn-dynamics", …; flags take 0 or 1). Fails naming an
+// unknown key or a flag given another value.
+Status applyCompletionSetting(CompletionOptions &options, const char *key, double value);
+
 // The basis to complete with: the file at `path`, or, when path is nullptr
 // or "builtin", the first built-in basis that fits the skeleton. usable is
 // false (and note says why) when none does; a file that does not fit is an
