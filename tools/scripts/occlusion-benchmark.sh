@@ -2,7 +2,8 @@
 # Tracking through occlusion, measured (docs/occlusion-benchmark.md): four
 # rendered 320x240 sequences of held-out Bandai motion, each with one kind of
 # occlusion, tracked with the hidden joints frozen, with the paper's
-# completion and with the default, and scored against occlusion.json.
+# completion, with the default and with the per-frame regularised
+# completion, and scored against occlusion.json.
 #
 #   tools/scripts/occlusion-benchmark.sh [--out DIR] [--only NAME] [--no-build]
 set -euo pipefail
@@ -49,12 +50,13 @@ scenarios=(
     "walk-legs-out-of-frame|dataset-1_walk_proud_002.bvh|--distance-m 6 --camera-height-m 1.8 --frame-cut bottom:both-legs:6-9|out-of-frame|$root/data/basis/bandai.etb"
     "walk-occluder-and-frame-cut|dataset-1_walk_proud_001.bvh|--distance-m 6 --camera-height-m 1.8 --occluder both-legs:2-4 --frame-cut bottom:both-legs:7-10|occluder,out-of-frame|$root/data/basis/bandai.etb"
 )
-configs=(frozen paper default)
+configs=(frozen paper default regularised)
 config_options() {
     case "$1" in
     frozen) echo "--no-completion" ;;
     paper) echo "--completion paper" ;;
     default) echo "" ;;
+    regularised) echo "--completion regularised" ;;
     esac
 }
 
