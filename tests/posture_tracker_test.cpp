@@ -62,6 +62,18 @@ protected:
         return loop;
     }
 
+    // Tracks the clip's first 12 frames uncovered and returns the final
+    // posture's Mahalanobis distance from the prior's mean, in units of √m.
+    static double distanceAfterTracking(Loop &loop, const PosturePrior &prior)
+    {
+        EXPECT_TRUE(loop.posture.initialize(clip_->frame(0), clip_->truth(0)));
+        PostureFrame out;
+        for (int i = 1; i < 12; ++i) EXPECT_TRUE(loop.posture.track(clip_->frame(i), out));
+        PostureVector x;
+        prior.layout.postureFromPose(loop.posture.pose(), x);
+        return prior.distance(x) / std::sqrt(double(prior.layout.size()));
+    }
+
     static test::RenderedClip *clip_;
 };
 
@@ -215,25 +227,16 @@ TEST_F(PostureTrackerTest, ThePosturePriorPullsOnlyBeyondItsRadius)
     auto far = makeLoop(true, CompletionMethod::Temporal, weight, 1e3);
     const PosturePrior &prior = gaussian->posture.prior();
     ASSERT_EQ(prior.weight, weight);
-    const double unit = std::sqrt(double(prior.layout.size()));
-    auto distanceAfterTracking = [&](Loop &loop) {
-        EXPECT_TRUE(loop.posture.initialize(clip_->frame(0), clip_->truth(0)));
-        PostureFrame out;
-        for (int i = 1; i < 12; ++i) EXPECT_TRUE(loop.posture.track(clip_->frame(i), out));
-        PostureVector x;
-        prior.layout.postureFromPose(loop.posture.pose(), x);
-        return prior.distance(x) / unit;
-    };
-    const double free = distanceAfterTracking(*none);
+    const double free = distanceAfterTracking(*none, prior);
     // Never reached: the same pose as without the prior, to the bit.
-    EXPECT_EQ(distanceAfterTracking(*far), free);
+    EXPECT_EQ(distanceAfterTracking(*far, prior), free);
     for (int j = 0; j < clip_->motion.skeleton.jointCount(); ++j)
         EXPECT_EQ(far->posture.pose().rotation[j].coeffs(), none->posture.pose().rotation[j].coeffs()) << j;
-    const double pulled = distanceAfterTracking(*gaussian);
+    const double pulled = distanceAfterTracking(*gaussian, prior);
     EXPECT_LT(pulled, 0.9 * free);
     // A radius half-way in pulls, but less than the Gaussian does.
     auto halfway = makeLoop(true, CompletionMethod::Temporal, weight, 0.5 * (pulled + free));
-    const double partly = distanceAfterTracking(*halfway);
+    const double partly = distanceAfterTracking(*halfway, prior);
     EXPECT_LT(partly, free);
     EXPECT_GT(partly, pulled);
 }
@@ -278,15 +281,7 @@ TEST_F(PostureTrackerTest, APriorWithoutCompletionHoldsHiddenJointsAndStillPulls
     auto none = makeLoop(false);
     auto pulled = makeLoop(true, CompletionMethod::Temporal, weight, 0.0, false);
     const PosturePrior &prior = pulled->posture.prior();
-    auto distanceAfterTracking = [&](Loop &loop) {
-        EXPECT_TRUE(loop.posture.initialize(clip_->frame(0), clip_->truth(0)));
-        PostureFrame frame;
-        for (int i = 1; i < 12; ++i) EXPECT_TRUE(loop.posture.track(clip_->frame(i), frame));
-        PostureVector x;
-        prior.layout.postureFromPose(loop.posture.pose(), x);
-        return prior.distance(x);
-    };
-    EXPECT_LT(distanceAfterTracking(*pulled), 0.9 * distanceAfterTracking(*none));
+    EXPECT_LT(distanceAfterTracking(*pulled, prior), 0.9 * distanceAfterTracking(*none, prior));
 }
 
 TEST_F(PostureTrackerTest, RejectsANegativeOrNonFinitePrior)
