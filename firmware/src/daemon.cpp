@@ -148,6 +148,7 @@ Status Daemon::loadModel()
         ET_TRY(method.status());
         completion_.method = *method;
     }
+    completion_.learnDynamics = kTrackingLearnsDynamics;
     completion_.adaptive = config_.model.adaptive;
     completion_.shrinkage = config_.model.shrinkage;
     return Status::ok();

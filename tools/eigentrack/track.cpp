@@ -181,6 +181,7 @@ int run(const host::CommandLine &cl)
     }
     const bool completing = wantCompletion && haveBasis;
     CompletionOptions completion;
+    completion.learnDynamics = kTrackingLearnsDynamics;
     completion.method = defaultCompletionMethod(paper, completing ? &session->basis : nullptr, fps);
     if (cl.has("completion")) {
         Expected<CompletionMethod> method = parseCompletionMethod(cl.get("completion").c_str());

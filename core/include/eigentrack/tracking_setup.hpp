@@ -42,4 +42,11 @@ CompletionMethod defaultCompletionMethod(bool paperTracker, const EigenBasis *ba
 inline constexpr double kDefaultPriorWeight = 10.0;
 inline constexpr double kDefaultPriorRadius = 3.0;
 
+// In the tracking loop the temporal completion keeps the basis' dynamics
+// instead of learning the person's (CompletionOptions::learnDynamics, which
+// `eigentrack complete` keeps on): the tracked frames carry the tracker's
+// errors, and learnt from them the filter did worse than holding the last
+// value (docs/occlusion-benchmark.md, "Measured with the posture prior").
+inline constexpr bool kTrackingLearnsDynamics = false;
+
 }  // namespace eigentrack
