@@ -171,7 +171,9 @@ int run(const host::CommandLine &cl)
     const double priorRadius = cl.has("prior-radius") ? cl.getDouble("prior-radius") : kDefaultPriorRadius;
     const bool wantCompletion = !cl.flagSet("no-completion");
     bool haveBasis = false;
-    if (wantCompletion || priorWeight > 0) {
+    // A --basis given is read even when nothing uses it: a wrong path is an
+    // error, not ignored.
+    if (wantCompletion || priorWeight > 0 || cl.has("basis")) {
         const char *note = nullptr;
         check(chooseBasis(cl.has("basis") ? cl.get("basis").c_str() : nullptr, skeleton, session->basis, haveBasis,
                           &note));
