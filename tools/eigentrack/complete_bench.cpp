@@ -78,13 +78,7 @@ host::BenchmarkMethod temporalVariant(const std::string &variant)
     method.options.method = CompletionMethod::Temporal;
     method.target = host::BenchmarkMethod::Target::Temporal;
     for (const auto &item : splitList(colon == std::string::npos ? "" : variant.substr(colon + 1))) {
-        const std::size_t eq = item.find('=');
-        const std::string key = item.substr(0, eq);
-        const std::string text = eq == std::string::npos ? "" : item.substr(eq + 1);
-        char *end = nullptr;
-        const double value = std::strtod(text.c_str(), &end);
-        if (text.empty() || *end != '\0')
-            throw std::runtime_error("--variant " + variant + ": '" + item + "' is not KEY=NUMBER");
+        const auto [key, value] = host::nameNumber("--variant " + variant, item);
         const Status set = applyCompletionSetting(method.options, key.c_str(), value);
         if (!set) throw std::runtime_error("--variant " + variant + ": " + set.message());
     }

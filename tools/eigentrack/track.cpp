@@ -7,7 +7,6 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include "commands.hpp"
@@ -42,18 +41,6 @@ void check(const Status &status, const std::string &context = "")
     if (!status.isOk()) throw std::runtime_error(context.empty() ? status.message() : context + ": " + status.message());
 }
 
-// NAME=NUMBER, as --set and --completion-set take it.
-std::pair<std::string, double> numericAssignment(const std::string &option, const std::string &assignment)
-{
-    const auto eq = assignment.find('=');
-    const std::string name = assignment.substr(0, eq);
-    char *end = nullptr;
-    const std::string value = eq == std::string::npos ? "" : assignment.substr(eq + 1);
-    const double v = std::strtod(value.c_str(), &end);
-    if (value.empty() || *end) throw std::runtime_error(option + " " + name + ": '" + value + "' is not a number");
-    return {name, v};
-}
-
 TrackerConfig configFromCommandLine(const host::CommandLine &cl)
 {
     const std::string preset = cl.get("config");
@@ -69,7 +56,7 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
     if (cl.flagSet("no-occlusion")) config.detectOcclusion = false;
     // --set name=value for the numeric fields of TrackerConfig.
     for (const std::string &assignment : cl.getAll("set")) {
-        const auto [name, value] = numericAssignment("--set", assignment);
+        const auto [name, value] = host::nameNumber("--set", assignment);
         check(applyTrackerSetting(config, name.c_str(), value), "--set");
     }
     if (cl.has("features")) config.maxFeatures = cl.getInt("features");
@@ -196,7 +183,7 @@ int run(const host::CommandLine &cl)
     completion.adaptive = cl.flagSet("adaptive");
     if (cl.has("shrinkage")) completion.shrinkage = cl.getDouble("shrinkage");
     for (const std::string &assignment : cl.getAll("completion-set")) {
-        const auto [key, value] = numericAssignment("--completion-set", assignment);
+        const auto [key, value] = host::nameNumber("--completion-set", assignment);
         check(applyCompletionSetting(completion, key.c_str(), value), "--completion-set");
     }
     check(session->posture.configure(session->tracker, skeleton, haveBasis ? &session->basis : nullptr, completion,

@@ -3,8 +3,21 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <stdexcept>
 
 namespace eigentrack::host {
+
+std::pair<std::string, double> nameNumber(const std::string &context, const std::string &text)
+{
+    const std::size_t eq = text.find('=');
+    const std::string name = text.substr(0, eq);
+    const std::string value = eq == std::string::npos ? "" : text.substr(eq + 1);
+    char *end = nullptr;
+    const double number = std::strtod(value.c_str(), &end);
+    if (name.empty() || value.empty() || *end != '\0')
+        throw std::runtime_error(context + ": '" + text + "' is not NAME=NUMBER");
+    return {name, number};
+}
 
 CommandLine::CommandLine(std::string command, std::string summary)
     : command_(std::move(command)), summary_(std::move(summary))

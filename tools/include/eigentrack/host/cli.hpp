@@ -4,9 +4,15 @@
 
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace eigentrack::host {
+
+// "NAME=NUMBER" (as --set, --completion-set and --variant items take it) as
+// its name and value; throws std::runtime_error "<context>: '<text>' is not
+// NAME=NUMBER" otherwise.
+std::pair<std::string, double> nameNumber(const std::string &context, const std::string &text);
 
 class CommandLine {
 public:
