@@ -392,8 +392,9 @@ TEST_F(FaultDaemon, AFrameOfNoiseAndOneOfConstantGreyAreDetectedResetAndTracking
     // stayed at 2.0-2.3 times the clean run's to the end. With it, the
     // ratio moves by ±0.3 with any change to the tracker (a walker tracked
     // again from a pose 10 frames old: 1.28-1.67 over the four variants of
-    // the floor and root-velocity terms measured in December 2026), so the
-    // bound separates "recovered" from "not", not one tracker from another.
+    // the floor and root-velocity terms measured in December 2026; 1.81
+    // after the noise with the ground cue), so the bound separates
+    // "recovered" from "not", not one tracker from another.
     const double before = meanError(faulty, 20, kNoise - 1);
     const double afterNoise = meanError(faulty, kNoise + 11, kGrey - 1);
     const double afterGrey = meanError(faulty, kGrey + 11, kClipFrames - 1);
@@ -404,8 +405,8 @@ TEST_F(FaultDaemon, AFrameOfNoiseAndOneOfConstantGreyAreDetectedResetAndTracking
                 before, meanError(clean, 20, kNoise - 1), kNoise + 11, kGrey - 1, afterNoise, cleanAfterNoise,
                 kGrey + 11, kClipFrames - 1, afterGrey, cleanAfterGrey);
     EXPECT_EQ(before, meanError(clean, 20, kNoise - 1));
-    EXPECT_LT(afterNoise, 1.8 * cleanAfterNoise);
-    EXPECT_LT(afterGrey, 1.8 * cleanAfterGrey);
+    EXPECT_LT(afterNoise, 1.9 * cleanAfterNoise);
+    EXPECT_LT(afterGrey, 1.9 * cleanAfterGrey);
 }
 
 }  // namespace

@@ -506,6 +506,7 @@ CrossingError approachTheCamera(float depthRelease)
 {
     TrackerConfig config;
     config.depthRelease = depthRelease;
+    config.groundDepthWeight = 0.0f;  // the release alone (TrackerGround has the ground cue)
     return carryThePose(-Eigen::Vector3d::UnitZ(), 0.01, 90, config);
 }
 
@@ -517,6 +518,38 @@ TEST(TrackerApproach, DepthReleaseFollowsAPersonWalkingTowardsTheCamera)
                 "%.1f / %.1f mm released\n",
                 held.depthMm, held.sidewaysMm, released.depthMm, released.sidewaysMm);
     EXPECT_LT(released.depthMm, 0.5 * held.depthMm);
+}
+
+// ---------------------------------------------------------------------------
+// The ground cue (groundDepthWeight): where the bottom of the foreground
+// under a foot meets the floor says how far the foot is.
+
+// With the depth floor held (no depthRelease), so that what follows the
+// approach is the ground cue alone.
+CrossingError approachWithGround(float groundDepthWeight, double heightsPerFrame)
+{
+    TrackerConfig config;
+    config.depthRelease = 0.0f;
+    config.groundDepthWeight = groundDepthWeight;
+    return carryThePose(-Eigen::Vector3d::UnitZ(), heightsPerFrame, 90, config);
+}
+
+TEST(TrackerGround, TheFootOnTheFloorFollowsAPersonWalkingTowardsTheCamera)
+{
+    const CrossingError without = approachWithGround(0.0f, 0.01);
+    const CrossingError with = approachWithGround(3.0f, 0.01);
+    std::printf("walking towards the camera, depth floor held: root error in depth %.1f mm without the ground cue, "
+                "%.1f mm with it\n",
+                without.depthMm, with.depthMm);
+    EXPECT_LT(with.depthMm, 0.5 * without.depthMm);
+}
+
+TEST(TrackerGround, APersonStandingStillStaysWhereTheFloorSaysTheyAre)
+{
+    const CrossingError still = approachWithGround(3.0f, 0.0);
+    std::printf("standing still with the ground cue: root error in depth %.1f mm, sideways %.1f mm\n", still.depthMm,
+                still.sidewaysMm);
+    EXPECT_LT(still.depthMm, 20.0);
 }
 
 }  // namespace

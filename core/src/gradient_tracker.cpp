@@ -53,6 +53,7 @@ TrackerConfig TrackerConfig::paper()
     c.useJointLimits = false;
     c.useFloorContact = false;
     c.depthRelease = 0.0f;
+    c.groundDepthWeight = 0.0f;
     c.loss = RobustLoss::None;
     return c;
 }
@@ -146,6 +147,8 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     previousRootVelocity_.setZero();
     steadyMotion_ = 0;
     depthAsk_ = depthRelease_ = 0;
+    groundAsk_ = 0;
+    groundActive_ = false;
     frame_ = 0;
     failingFrames_ = 0;
     for (int s = 0; s < sampleCount_; ++s) textureValid_[s] = previousValid_[s] = false;
@@ -701,6 +704,159 @@ int GradientTracker::buildFloorRows(int level)
     return rows;
 }
 
+double GradientTracker::coveredEdge(int u, int v) const
+{
+    // The foreground's lowest pixel v says where the edge is to a pixel; the
+    // grey levels say where within it. Each pixel from v down (the
+    // presmoothing spreads the edge over two more) mixes the foot's grey
+    // with the background's, so its difference from the background is its
+    // covered share of the most covered one's, v or v − 1: shading makes a
+    // foot's underside darker than the leg above it, so the reference is
+    // taken at the edge. The shares add up to how far the body reaches
+    // below v − ½. The foreground ramp cannot give this: it saturates
+    // before full cover, so its edge would sit up to half a pixel low.
+    const ImageView<const float> frame = pyramid_.level(0);
+    const ImageView<const std::uint16_t> background = background_.mean();
+    if (v < 1 || v + 2 >= frame.height) return -1;
+    float difference[4];
+    for (int k = 0; k < 4; ++k) {
+        const std::uint16_t b = background.row(v - 1 + k)[u];
+        if (b == BackgroundModel::kUnseen) return -1;
+        difference[k] = frame.row(v - 1 + k)[u] - static_cast<float>(b) / BackgroundModel::kScale;
+    }
+    float full = difference[1];
+    if (difference[0] * difference[1] > 0 && std::fabs(difference[0]) > std::fabs(full)) full = difference[0];
+    if (std::fabs(full) < 6.0f) return -1;
+    double covered = 0;
+    for (int k = 1; k < 4; ++k) covered += std::clamp(difference[k] / full, 0.0f, 1.0f);
+    return v - 0.5 + covered;
+}
+
+bool GradientTracker::groundTarget(const Eigen::Vector3d &end, double bottom, double radiusUnits, Eigen::Vector3d &dir,
+                                   double &shift, double &distance) const
+{
+    const Eigen::Vector3d foot(end.x(), bottom, end.z());
+    const Eigen::Vector3d pc = camera_.toCamera(foot);
+    Eigen::Vector2d uv;
+    if (!camera_.project(pc, uv)) return false;
+    const double pxPerUnit = camera_.fy / pc.z();
+    // Near the horizon a pixel is a large change of depth: no cue there.
+    if (uv.y() - camera_.cy < 0.05 * bodyHeight_ * pxPerUnit) return false;
+    const ImageView<const std::uint8_t> fg = foreground_.level(0);
+    const int window = std::max(2, static_cast<int>(config_.groundSearchFraction * bodyHeight_ * pxPerUnit));
+    const int radius = std::max(1, static_cast<int>(0.5 * radiusUnits * pxPerUnit));
+    const int u0 = static_cast<int>(std::lround(uv.x()));
+    const int vModel = static_cast<int>(std::lround(uv.y()));
+    // The lowest foreground edge in the sphere's columns, with known
+    // background under it: unseen pixels could hide more of the body, and an
+    // edge on the image's border is the framing, not the foot.
+    double best = -1;
+    const int inside = vModel - std::max(1, static_cast<int>(radiusUnits * pxPerUnit));
+    const int vLow = std::min(vModel + window, fg.height - 1);
+    const int vHigh = std::max(vModel - window, 0);
+    for (int u = u0 - radius; u <= u0 + radius; ++u) {
+        if (u < 0 || u >= fg.width) continue;
+        // A column in which the model's foot lies over background is not
+        // the foot's: its lowest foreground is another limb's, or nothing.
+        if (inside >= 0 && inside < fg.height) {
+            const std::uint8_t f = fg.row(inside)[u];
+            if (f == kForegroundUnknown || f < kForegroundOne / 2) continue;
+        }
+        for (int v = vLow; v >= vHigh; --v) {
+            const std::uint8_t f = fg.row(v)[u];
+            if (f == kForegroundUnknown) break;
+            if (f < kForegroundOne / 2) continue;
+            if (v == vLow) break;  // foreground down to the window's end
+            if (v >= fg.height - 2) break;
+            if (fg.row(v + 1)[u] == kForegroundUnknown) break;
+            const double edge = coveredEdge(u, v);
+            if (edge >= 0) best = std::max(best, edge);
+            break;
+        }
+    }
+    if (best < 0) return false;
+    // Where the rays through the edge and through the model's foot meet the
+    // floor: their distance is the foot's, whatever its height.
+    const Eigen::Vector3d centre = camera_.centre();
+    const Eigen::Vector3d seen = camera_.rayDirection(uv.x(), best), model = camera_.rayDirection(uv.x(), uv.y());
+    if (seen.y() > -1e-6 || model.y() > -1e-6) return false;
+    const double lift = floorHeight_ - centre.y();
+    const Eigen::Vector3d ground = centre + (lift / seen.y()) * seen, under = centre + (lift / model.y()) * model;
+    dir = foot - centre;
+    dir.y() = 0;
+    distance = dir.norm();
+    if (distance < 1e-9) return false;
+    dir /= distance;
+    shift = (ground - under).dot(dir);
+    return true;
+}
+
+void GradientTracker::measureGround()
+{
+    groundActive_ = false;
+    const int to = layout_.translationOffset();
+    if (config_.groundDepthWeight <= 0 || to < 0) return;
+    Eigen::Vector3d ends[2 * kMaxCapsules];
+    double bottoms[2 * kMaxCapsules];
+    if (placeEndSpheres(shape_, world_, ends, bottoms) < 0) return;
+    // Every observed end sphere on the floor (only a foot there says where
+    // the floor is under it) measures on its own. A whole body too far or
+    // too near moves them all one way; a step the model missed moves one
+    // foot's edge and not the other's, so only what they all agree on
+    // counts: the smallest shift when they agree in sign, none otherwise.
+    Eigen::Vector3d dir = Eigen::Vector3d::Zero();
+    double shift = 0, ask = 0;
+    int found = 0;
+    bool agree = true;
+    for (int i = 0; i < 2 * shape_.count; ++i) {
+        if (bottoms[i] == HUGE_VAL || !capsuleObserved_[i / 2]) continue;
+        if (std::fabs(bottoms[i] - floorHeight_) > 0.03 * bodyHeight_) continue;
+        Eigen::Vector3d d;
+        double s, r;
+        if (!groundTarget(ends[i], bottoms[i], shape_.capsules[i / 2].radius, d, s, r)) continue;
+        // Positive: the foot is seen nearer than the model has it.
+        const double a = -s / r;
+        if (found > 0 && a * ask < 0) agree = false;
+        if (found == 0 || std::fabs(a) < std::fabs(ask)) {
+            dir = d;
+            shift = s;
+            ask = a;
+        }
+        ++found;
+    }
+    if (found == 0) return;
+    if (!agree) ask = shift = 0;
+    // A foot misplaced sideways finds another limb's edge: a far edge pulls
+    // no harder than one at groundMaxShift. Both this cap and the gate
+    // below are fractions of the distance: what they stand against is the
+    // model's leg being off, which is in millimetres, not pixels.
+    const double cap = config_.groundMaxShift;
+    if (std::fabs(ask) > cap) {
+        shift *= cap / std::fabs(ask);
+        ask = std::copysign(cap, ask);
+    }
+    // One edge is noise; what the ground says again and again is not.
+    groundAsk_ += config_.groundAskRate * (ask - groundAsk_);
+    const double low = config_.groundAskLow;
+    const double open = low > 0 ? std::clamp((std::fabs(groundAsk_) - low) / low, 0.0, 1.0) : 1.0;
+    if (open <= 0 || shift == 0) return;
+    const int parent = skeleton_.joint(layout_.rootJoint()).parent;
+    if (parent >= 0) dir = world_.joint[parent].R.transpose() * dir;
+    groundDir_ = dir;
+    groundGoal_ = dir.dot(pose_.translation[layout_.rootJoint()]) + open * config_.groundDepthRate * shift;
+    groundActive_ = true;
+}
+
+void GradientTracker::addGroundRows(double meanInfo)
+{
+    if (!groundActive_) return;
+    const int to = layout_.translationOffset();
+    const double w = config_.groundDepthWeight * config_.dampingFloor * meanInfo;
+    const double r = groundGoal_ - groundDir_.dot(pose_.translation[layout_.rootJoint()]);
+    A_.block<3, 3>(to, to) += w * groundDir_ * groundDir_.transpose();
+    b_.segment<3>(to) += w * r * groundDir_;
+}
+
 void GradientTracker::addPriorRows(const Pose &predicted)
 {
     const int n = layout_.count();
@@ -846,6 +1002,8 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         const int points = buildImageRows(level, sigma);
         const int contour = buildContourRows(level) + buildAttractionRows(level);
         buildFloorRows(level);
+        if (level == 0 && it == 0) measureGround();
+        if (level != 0) groundActive_ = false;
         trunkMoments_ = config_.depthRelease > 0 && level == 0 && it == 0;
         trunkInfo_.setZero();
         trunkRhs_.setZero();
@@ -868,6 +1026,7 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         addPriorRows(predicted);
         for (int p = 0; p < n; ++p) A_(p, p) += config_.damping * A_(p, p) + config_.dampingFloor * meanInfo;
         releaseTranslationFloor(meanInfo, translationInfo);
+        addGroundRows(meanInfo);
         PoseVector delta = A_.ldlt().solve(b_);
         if (!delta.allFinite()) break;
         // Trust region: no joint turns, and the body does not move, further

@@ -99,6 +99,25 @@ struct TrackerConfig {
     bool useFloorContact = true;
     float floorContactWeight = 4.0f;    // as this many silhouette-edge rows of the same pixel error
     float floorContactSigma = 0.01f;    // robust scale of the height error, fraction of body height
+    // The ground cue: a foot on the floor is where the bottom edge of the
+    // foreground in its columns meets the floor (camera and floor known), so
+    // the image's edge says how far the foot is, to a pixel of depth. Once
+    // a frame (first level-0 iteration) every observed end sphere on the
+    // floor measures its shift; only a shift they all agree on counts (a
+    // missed step moves one foot's edge), capped at groundMaxShift of the
+    // distance and smoothed at groundAskRate. Past groundAskLow (fully at
+    // twice) the root is held groundDepthRate of the way along the feet's
+    // horizontal view direction, as stiffly as groundDepthWeight × the
+    // damping floor. Walkers approaching from 9 m are followed 2.4-7 times
+    // better; the benchmark's in-place motions do not open it
+    // (docs/tracker.md, "The ground cue"). 0 turns it off; paper() has it
+    // off.
+    float groundDepthWeight = 3.0f;
+    float groundDepthRate = 0.2f;
+    float groundMaxShift = 0.024f;      // a shift beyond this fraction of the distance counts as this much
+    float groundAskLow = 0.018f;        // smoothed shift (fraction of the distance) from which it pulls, fully at twice
+    float groundAskRate = 0.3f;         // per measurement
+    float groundSearchFraction = 0.1f;  // search window above and below the model's foot, fraction of body height
     bool useMotionPrior = true;
     float velocityDamping = 0.6f;  // predicted velocity = damping × last velocity
     float motionPriorWeight = 0.02f;  // relative to the mean information of the image terms
@@ -268,6 +287,17 @@ private:
     int buildContourRows(int level);
     int buildAttractionRows(int level);
     int buildFloorRows(int level);
+    // The displacement along dir (world, horizontal) that puts the end
+    // sphere at end (bottom height bottom) where the foreground's bottom
+    // edge in its columns meets the floor, and its horizontal distance from
+    // the camera; false without an edge.
+    bool groundTarget(const Eigen::Vector3d &end, double bottom, double radiusUnits, Eigen::Vector3d &dir, double &shift,
+                      double &distance) const;
+    // Sub-pixel row of the bottom edge below the lowest foreground pixel v
+    // of column u (level 0); −1 when the grey levels cannot tell.
+    double coveredEdge(int u, int v) const;
+    void measureGround();
+    void addGroundRows(double meanInfo);
     bool addContourPoint(int level, int capsule, const Eigen::Vector3d &pCamera, const Eigen::Vector3d &centre);
     void addPriorRows(const Pose &predicted);
     void releaseTranslationFloor(double meanInfo, double translationInfo);
@@ -311,6 +341,12 @@ private:
     // releases (updateDepthAsk).
     double depthAsk_ = 0;
     double depthRelease_ = 0;
+    // This frame's ground cue: the root's target along groundDir_ (the
+    // translation's frame), when groundActive_.
+    bool groundActive_ = false;
+    double groundAsk_ = 0;
+    Eigen::Vector3d groundDir_ = Eigen::Vector3d::Zero();
+    double groundGoal_ = 0;
     WorldPose world_;
     BodyModel body_;
     Pyramid pyramid_;
