@@ -552,5 +552,55 @@ TEST(TrackerGround, APersonStandingStillStaysWhereTheFloorSaysTheyAre)
     EXPECT_LT(still.depthMm, 20.0);
 }
 
+// A child waving, standing (Bandai bye_childish_001, a test-split clip, 4 s
+// at 4 m), tracked without the cue, with it, and with it measuring every
+// end sphere up to 3 % of the body height above the floor (the first
+// setting). The model often holds the left foot 2-3 cm up while the image
+// shows it standing: read as a foot nearer than the model's, that pulled
+// the body 8 cm towards the camera. Mean MPJPE in mm.
+double waveWithGround(float groundDepthWeight, float groundContactFraction)
+{
+    const std::string path = test::sharedDataPath("mocap/bandai-1/dataset-1_bye_childish_001.bvh");
+    const host::Motion truth = host::loadMotion(path);
+    Scene scene;
+    scene.skeleton = truth.skeleton;
+    scene.shape = defaultShape(scene.skeleton);
+    scene.camera = host::frameCameraForMotion(scene.shape, truth, kWidth, kHeight, host::FramingOptions());
+    Expected<ParameterLayout> layout = ParameterLayout::create(scene.skeleton);
+    EXPECT_TRUE(layout.isOk());
+    scene.layout = *layout;
+    TrackerConfig config;
+    config.groundDepthWeight = groundDepthWeight;
+    config.groundContactFraction = groundContactFraction;
+    configure(scene, config);
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera);
+    host::Motion tracked = truth;
+    std::vector<std::uint8_t> luma;
+    for (int f = 0; f < truth.frameCount(); ++f) {
+        renderer.render(poseOfFrame(truth, f), f, luma);
+        TrackResult result;
+        const Status st = f == 0 ? scene.tracker->initialize(view(luma), poseOfFrame(truth, 0))
+                                 : scene.tracker->track(view(luma), result);
+        EXPECT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
+        channelsFromPose(scene.skeleton, scene.tracker->pose(), truth.frames[f].data(), tracked.frames[f].data());
+    }
+    host::EvaluationOptions options;
+    options.mmPerUnit = scene.shape.mmPerUnit;
+    return host::evaluate(truth, tracked, options).mpjpeMm.mean;
+}
+
+TEST(TrackerGround, AFootTheModelHoldsOffTheFloorDoesNotPullAStandingPersonNearer)
+{
+    if (test::sharedDataPath("mocap/bandai-1").empty()) GTEST_SKIP() << "../shared/data/mocap/bandai-1 is absent";
+    const double without = waveWithGround(0.0f, TrackerConfig().groundContactFraction);
+    const double with = waveWithGround(TrackerConfig().groundDepthWeight, TrackerConfig().groundContactFraction);
+    const double wide = waveWithGround(TrackerConfig().groundDepthWeight, 0.03f);
+    std::printf("a child waving: MPJPE %.1f mm without the ground cue, %.1f mm with it, %.1f mm with it measuring "
+                "feet up to 3 %% of the body height off the floor\n",
+                without, with, wide);
+    EXPECT_LT(with, 1.1 * without);
+    EXPECT_GT(wide, 1.3 * without);  // the case this guards against is still in the clip
+}
+
 }  // namespace
 }  // namespace eigentrack

@@ -810,7 +810,7 @@ void GradientTracker::measureGround()
     bool agree = true;
     for (int i = 0; i < 2 * shape_.count; ++i) {
         if (bottoms[i] == HUGE_VAL || !capsuleObserved_[i / 2]) continue;
-        if (std::fabs(bottoms[i] - floorHeight_) > 0.03 * bodyHeight_) continue;
+        if (std::fabs(bottoms[i] - floorHeight_) > config_.groundContactFraction * bodyHeight_) continue;
         Eigen::Vector3d d;
         double s, r;
         if (!groundTarget(ends[i], bottoms[i], shape_.capsules[i / 2].radius, d, s, r)) continue;

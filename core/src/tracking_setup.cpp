@@ -33,6 +33,7 @@ constexpr Setting kSettings[] = {
     {"ground_ask_low", &TrackerConfig::groundAskLow, nullptr},
     {"ground_ask_rate", &TrackerConfig::groundAskRate, nullptr},
     {"ground_search_fraction", &TrackerConfig::groundSearchFraction, nullptr},
+    {"ground_contact_fraction", &TrackerConfig::groundContactFraction, nullptr},
     {"translation_damping", &TrackerConfig::translationDamping, nullptr},
     {"translation_jitter", &TrackerConfig::translationJitter, nullptr},
     {"velocity_damping", &TrackerConfig::velocityDamping, nullptr},

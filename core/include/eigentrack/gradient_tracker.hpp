@@ -113,11 +113,19 @@ struct TrackerConfig {
     // (docs/tracker.md, "The ground cue"). 0 turns it off; paper() has it
     // off.
     float groundDepthWeight = 3.0f;
-    float groundDepthRate = 0.2f;
+    float groundDepthRate = 0.3f;
     float groundMaxShift = 0.024f;      // a shift beyond this fraction of the distance counts as this much
     float groundAskLow = 0.018f;        // smoothed shift (fraction of the distance) from which it pulls, fully at twice
     float groundAskRate = 0.3f;         // per measurement
     float groundSearchFraction = 0.1f;  // search window above and below the model's foot, fraction of body height
+    // Only an end sphere this near the floor (fraction of body height)
+    // measures. An edge cannot tell a foot's depth from its height: a foot
+    // the model holds h off the floor that the image shows standing reads
+    // as h × distance / camera height nearer. At 0.01 that is under
+    // groundAskLow from chest height, so a lifted model foot alone cannot
+    // open the cue; at 0.03 it could and did (a standing child waving
+    // pulled 8 cm towards the camera, 35 → 89 mm).
+    float groundContactFraction = 0.01f;
     bool useMotionPrior = true;
     float velocityDamping = 0.6f;  // predicted velocity = damping × last velocity
     float motionPriorWeight = 0.02f;  // relative to the mean information of the image terms
