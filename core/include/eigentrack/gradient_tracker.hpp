@@ -108,10 +108,10 @@ struct TrackerConfig {
     // distance and smoothed at groundAskRate. Past groundAskLow (fully at
     // twice) the root is held groundDepthRate of the way along the feet's
     // horizontal view direction, as stiffly as groundDepthWeight × the
-    // damping floor. Walkers approaching from 9 m are followed 2.4-7 times
+    // damping floor. Walkers approaching from 9 m are followed 3.6-10 times
     // better; the benchmark's in-place motions do not open it
-    // (docs/tracker.md, "The ground cue"). 0 turns it off; paper() has it
-    // off.
+    // (docs/tracker.md, "The ground cue" and "The contact gate"). 0 turns
+    // it off; paper() has it off.
     float groundDepthWeight = 3.0f;
     float groundDepthRate = 0.3f;
     float groundMaxShift = 0.024f;      // a shift beyond this fraction of the distance counts as this much
