@@ -62,16 +62,21 @@ struct Scene {
 // A scene whose camera frames `motion`, with the CMU capsules of
 // data/cmu/shape.json (the default shape with CMU's exact unit, so that
 // millimetres are true millimetres).
-void makeScene(const host::Motion &motion, const host::FramingOptions &framing, Scene &scene)
+void makeScene(const host::Motion &motion, const BodyShape &shape, const host::FramingOptions &framing, Scene &scene)
 {
     scene.skeleton = motion.skeleton;
-    Expected<BodyShape> shape = loadShape(test::dataPath("cmu/shape.json").c_str(), scene.skeleton);
-    ASSERT_TRUE(shape.isOk()) << shape.status().message();
-    scene.shape = *shape;
+    scene.shape = shape;
     scene.camera = host::frameCameraForMotion(scene.shape, motion, kWidth, kHeight, framing);
     Expected<ParameterLayout> layout = ParameterLayout::create(scene.skeleton);
     ASSERT_TRUE(layout.isOk()) << layout.status().message();
     scene.layout = *layout;
+}
+
+void makeScene(const host::Motion &motion, const host::FramingOptions &framing, Scene &scene)
+{
+    Expected<BodyShape> shape = loadShape(test::dataPath("cmu/shape.json").c_str(), motion.skeleton);
+    ASSERT_TRUE(shape.isOk()) << shape.status().message();
+    makeScene(motion, *shape, framing, scene);
 }
 
 void configure(Scene &scene, const TrackerConfig &config)
@@ -91,6 +96,27 @@ Pose poseOfFrame(const host::Motion &motion, int frame)
     Pose pose = Pose::rest(motion.skeleton);
     poseFromChannels(motion.skeleton, motion.frames[frame].data(), pose);
     return pose;
+}
+
+// Renders every frame of truth through the configured scene, tracks it from
+// the first frame's true pose and scores the tracked motion.
+host::Evaluation trackRendered(Scene &scene, const host::Motion &truth)
+{
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera);
+    host::Motion tracked = truth;
+    std::vector<std::uint8_t> luma;
+    for (int f = 0; f < truth.frameCount(); ++f) {
+        renderer.render(poseOfFrame(truth, f), f, luma);
+        TrackResult result;
+        const Status st = f == 0 ? scene.tracker->initialize(view(luma), poseOfFrame(truth, 0))
+                                 : scene.tracker->track(view(luma), result);
+        EXPECT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
+        if (!st.isOk()) break;
+        channelsFromPose(scene.skeleton, scene.tracker->pose(), truth.frames[f].data(), tracked.frames[f].data());
+    }
+    host::EvaluationOptions options;
+    options.mmPerUnit = scene.shape.mmPerUnit;
+    return host::evaluate(truth, tracked, options);
 }
 
 // ---------------------------------------------------------------------------
@@ -311,26 +337,8 @@ TEST(TrackerClip, TracksTwoSecondsOfWalkingWithinTheMeasuredBound)
     Scene scene;
     ASSERT_NO_FATAL_FAILURE(makeScene(truth, host::FramingOptions(), scene));
     ASSERT_NO_FATAL_FAILURE(configure(scene, TrackerConfig()));
-    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera);
-
-    host::Motion tracked = truth;
-    std::vector<std::uint8_t> luma;
-    Pose pose = poseOfFrame(truth, 0);
-    for (int f = 0; f < truth.frameCount(); ++f) {
-        renderer.render(poseOfFrame(truth, f), f, luma);
-        if (f == 0) {
-            ASSERT_TRUE(scene.tracker->initialize(view(luma), pose).isOk());
-        } else {
-            TrackResult result;
-            const Status st = scene.tracker->track(view(luma), result);
-            ASSERT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
-        }
-        channelsFromPose(scene.skeleton, scene.tracker->pose(), truth.frames[f].data(), tracked.frames[f].data());
-    }
-
-    host::EvaluationOptions options;
-    options.mmPerUnit = scene.shape.mmPerUnit;
-    const host::Evaluation evaluation = host::evaluate(truth, tracked, options);
+    const host::Evaluation evaluation = trackRendered(scene, truth);
+    ASSERT_FALSE(::testing::Test::HasFailure());
     std::printf("2 s of 131_01 at %dx%d: MPJPE mean %.1f mm, median %.1f, p95 %.1f, max %.1f; "
                 "local angle mean %.2f deg\n",
                 kWidth, kHeight, evaluation.mpjpeMm.mean, evaluation.mpjpeMm.median, evaluation.mpjpeMm.p95,
@@ -563,30 +571,12 @@ double waveWithGround(float groundDepthWeight, float groundContactFraction)
     const std::string path = test::sharedDataPath("mocap/bandai-1/dataset-1_bye_childish_001.bvh");
     const host::Motion truth = host::loadMotion(path);
     Scene scene;
-    scene.skeleton = truth.skeleton;
-    scene.shape = defaultShape(scene.skeleton);
-    scene.camera = host::frameCameraForMotion(scene.shape, truth, kWidth, kHeight, host::FramingOptions());
-    Expected<ParameterLayout> layout = ParameterLayout::create(scene.skeleton);
-    EXPECT_TRUE(layout.isOk());
-    scene.layout = *layout;
+    makeScene(truth, defaultShape(truth.skeleton), host::FramingOptions(), scene);
     TrackerConfig config;
     config.groundDepthWeight = groundDepthWeight;
     config.groundContactFraction = groundContactFraction;
     configure(scene, config);
-    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera);
-    host::Motion tracked = truth;
-    std::vector<std::uint8_t> luma;
-    for (int f = 0; f < truth.frameCount(); ++f) {
-        renderer.render(poseOfFrame(truth, f), f, luma);
-        TrackResult result;
-        const Status st = f == 0 ? scene.tracker->initialize(view(luma), poseOfFrame(truth, 0))
-                                 : scene.tracker->track(view(luma), result);
-        EXPECT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
-        channelsFromPose(scene.skeleton, scene.tracker->pose(), truth.frames[f].data(), tracked.frames[f].data());
-    }
-    host::EvaluationOptions options;
-    options.mmPerUnit = scene.shape.mmPerUnit;
-    return host::evaluate(truth, tracked, options).mpjpeMm.mean;
+    return trackRendered(scene, truth).mpjpeMm.mean;
 }
 
 TEST(TrackerGround, AFootTheModelHoldsOffTheFloorDoesNotPullAStandingPersonNearer)

@@ -669,9 +669,9 @@ int GradientTracker::buildAttractionRows(int level)
     return rows;
 }
 
-int GradientTracker::buildFloorRows(int level)
+int GradientTracker::buildFloorRows(int level, const Eigen::Vector3d *ends, const double *bottoms, int lowest)
 {
-    if (!config_.useFloorContact) return 0;
+    if (!config_.useFloorContact || lowest < 0) return 0;
     // The lowest end sphere touches the floor (two-sided); any other end
     // below it is pushed up (one-sided). The height of a sphere's bottom
     // moves with its centre, so the centre carries the row.
@@ -679,23 +679,20 @@ int GradientTracker::buildFloorRows(int level)
     const double s = 1.0 / (1 << level);
     const float scale = config_.silhouetteEquivalentGradient;
     const float weight = config_.floorContactWeight * scale * scale;
-    Eigen::Vector3d ends[2 * kMaxCapsules];
-    double heights[2 * kMaxCapsules];
-    const int lowest = placeEndSpheres(shape_, world_, ends, heights);
-    if (lowest < 0) return 0;
-    for (int i = 0; i < 2 * shape_.count; ++i) heights[i] -= floorHeight_;
     int rows = 0;
     for (int i = 0; i < 2 * shape_.count; ++i) {
         // A segment that is not observed gives no rows, as in the image
         // terms: its joints are the completion's.
-        if ((i != lowest && heights[i] >= 0) || heights[i] == HUGE_VAL || !capsuleObserved_[i / 2]) continue;
+        if (bottoms[i] == HUGE_VAL || !capsuleObserved_[i / 2]) continue;
+        const double height = bottoms[i] - floorHeight_;
+        if (i != lowest && height >= 0) continue;
         const int joint = shape_.capsules[i / 2].joint;
         const Eigen::Vector3d pc = camera_.toCamera(ends[i]);
         if (pc.z() <= 1e-6) continue;
         // Pixels per unit of height at this level, so that the term weighs
         // like the silhouette edges whatever the distance and the units.
         const double pxPerUnit = s * camera_.fx / pc.z();
-        const float residual = static_cast<float>(heights[i] * pxPerUnit);
+        const float residual = static_cast<float>(height * pxPerUnit);
         const float sigma = std::max(config_.minSigmaEdgePx,
                                      static_cast<float>(config_.floorContactSigma * bodyHeight_ * pxPerUnit));
         accumulate(joint, ends[i], up * pxPerUnit, residual, weight * robustWeight(residual, sigma));
@@ -791,14 +788,10 @@ bool GradientTracker::groundTarget(const Eigen::Vector3d &end, double bottom, do
     return true;
 }
 
-void GradientTracker::measureGround()
+void GradientTracker::measureGround(const Eigen::Vector3d *ends, const double *bottoms, int lowest)
 {
     groundActive_ = false;
-    const int to = layout_.translationOffset();
-    if (config_.groundDepthWeight <= 0 || to < 0) return;
-    Eigen::Vector3d ends[2 * kMaxCapsules];
-    double bottoms[2 * kMaxCapsules];
-    if (placeEndSpheres(shape_, world_, ends, bottoms) < 0) return;
+    if (config_.groundDepthWeight <= 0 || layout_.translationOffset() < 0 || lowest < 0) return;
     // Every observed end sphere on the floor (only a foot there says where
     // the floor is under it) measures on its own. A whole body too far or
     // too near moves them all one way; a step the model missed moves one
@@ -1001,8 +994,13 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         float sigma = 0;
         const int points = buildImageRows(level, sigma);
         const int contour = buildContourRows(level) + buildAttractionRows(level);
-        buildFloorRows(level);
-        if (level == 0 && it == 0) measureGround();
+        // Where the capsules' end spheres are: the floor contact's rows and
+        // the ground cue's measurement both start from them.
+        Eigen::Vector3d ends[2 * kMaxCapsules];
+        double bottoms[2 * kMaxCapsules];
+        const int lowest = placeEndSpheres(shape_, world_, ends, bottoms);
+        buildFloorRows(level, ends, bottoms, lowest);
+        if (level == 0 && it == 0) measureGround(ends, bottoms, lowest);
         if (level != 0) groundActive_ = false;
         trunkMoments_ = config_.depthRelease > 0 && level == 0 && it == 0;
         trunkInfo_.setZero();

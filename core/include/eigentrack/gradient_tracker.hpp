@@ -294,7 +294,8 @@ private:
     int buildImageRows(int level, float &sigmaOut);
     int buildContourRows(int level);
     int buildAttractionRows(int level);
-    int buildFloorRows(int level);
+    // ends, bottoms, lowest: placeEndSpheres of the current pose.
+    int buildFloorRows(int level, const Eigen::Vector3d *ends, const double *bottoms, int lowest);
     // The displacement along dir (world, horizontal) that puts the end
     // sphere at end (bottom height bottom) where the foreground's bottom
     // edge in its columns meets the floor, and its horizontal distance from
@@ -304,7 +305,7 @@ private:
     // Sub-pixel row of the bottom edge below the lowest foreground pixel v
     // of column u (level 0); −1 when the grey levels cannot tell.
     double coveredEdge(int u, int v) const;
-    void measureGround();
+    void measureGround(const Eigen::Vector3d *ends, const double *bottoms, int lowest);
     void addGroundRows(double meanInfo);
     bool addContourPoint(int level, int capsule, const Eigen::Vector3d &pCamera, const Eigen::Vector3d &centre);
     void addPriorRows(const Pose &predicted);
