@@ -68,7 +68,7 @@ Status Daemon::setUp(const DaemonConfig &config)
     const double fps = opened && source_->frameRate() > 0 ? source_->frameRate() : config_.capture.fps;
     chooseCompletion(fps);
     // The paper's method has no posture prior.
-    const double priorWeight = std::strcmp(config_.tracker.preset, "paper") == 0 ? 0.0 : config_.model.priorWeight;
+    const double priorWeight = paperPreset() ? 0.0 : config_.model.priorWeight;
     ET_TRY(posture_.configure(tracker_, skeleton_, haveBasis_ ? &basis_ : nullptr, completion_, 1.0 / fps, priorWeight,
                               config_.model.priorRadius));
     ET_TRY(openOutputs(fps));
@@ -131,7 +131,7 @@ Status Daemon::loadModel()
     ET_TRY(layout.status());
     layout_ = *layout;
 
-    if (std::strcmp(config_.tracker.preset, "paper") == 0) trackerConfig_ = TrackerConfig::paper();
+    if (paperPreset()) trackerConfig_ = TrackerConfig::paper();
     else if (std::strcmp(config_.tracker.preset, "default") == 0) trackerConfig_ = TrackerConfig();
     else return Status::error(EINVAL, "tracker.preset must be 'default' or 'paper', not '%s'", config_.tracker.preset);
     if (config_.tracker.features > 0) trackerConfig_.maxFeatures = config_.tracker.features;
@@ -160,8 +160,7 @@ Status Daemon::loadModel()
 void Daemon::chooseCompletion(double fps)
 {
     if (config_.model.completion[0]) return;
-    completion_.method = defaultCompletionMethod(std::strcmp(config_.tracker.preset, "paper") == 0,
-                                                 haveBasis_ ? &basis_ : nullptr, fps);
+    completion_.method = defaultCompletionMethod(paperPreset(), haveBasis_ ? &basis_ : nullptr, fps);
 }
 
 Status Daemon::openOutputs(double fps)

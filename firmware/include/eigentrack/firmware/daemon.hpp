@@ -26,6 +26,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 
 #include "eigentrack/bvh.hpp"
 #include "eigentrack/camera.hpp"
@@ -108,6 +109,9 @@ public:
     int reopenDelayMs() const { return sourceOpen_ ? 0 : reopenDelayMs_; }
 
 private:
+    // tracker.preset is "paper": the founding paper's reference method, with
+    // its tracker, its completion and no posture prior.
+    bool paperPreset() const { return std::strcmp(config_.tracker.preset, "paper") == 0; }
     Status loadModel();
     void chooseCompletion(double fps);
     Status openOutputs(double fps);
