@@ -347,6 +347,45 @@ TEST(TrackerClip, TracksTwoSecondsOfWalkingWithinTheMeasuredBound)
 }
 
 // ---------------------------------------------------------------------------
+// The pyramid's depth.
+
+TEST(TrackerLevels, TheAutomaticDepthKeepsTheCoarsestLevelAtMost240PixelsWide)
+{
+    EXPECT_EQ(pyramidLevelsFor(8), 1);
+    EXPECT_EQ(pyramidLevelsFor(240), 1);
+    EXPECT_EQ(pyramidLevelsFor(241), 2);
+    EXPECT_EQ(pyramidLevelsFor(320), 2);
+    EXPECT_EQ(pyramidLevelsFor(480), 2);
+    EXPECT_EQ(pyramidLevelsFor(640), 3);
+    EXPECT_EQ(pyramidLevelsFor(1280), 4);
+    EXPECT_EQ(pyramidLevelsFor(4096), kMaxPyramidLevels);  // capped
+}
+
+TEST(TrackerLevels, ConfigureResolvesZeroFromTheCameraAndKeepsAnExplicitDepth)
+{
+    host::Motion still = cmuWalk();
+    still.frames.resize(1);
+    Scene scene;
+    ASSERT_NO_FATAL_FAILURE(makeScene(still, host::FramingOptions(), scene));
+    ASSERT_EQ(TrackerConfig().levels, 0);
+    ASSERT_NO_FATAL_FAILURE(configure(scene, TrackerConfig()));
+    EXPECT_EQ(scene.tracker->config().levels, 2);  // 320 × 240
+    scene.camera.width = 640;
+    scene.camera.height = 480;
+    ASSERT_NO_FATAL_FAILURE(configure(scene, TrackerConfig()));
+    EXPECT_EQ(scene.tracker->config().levels, 3);
+    TrackerConfig two;
+    two.levels = 2;
+    ASSERT_NO_FATAL_FAILURE(configure(scene, two));
+    EXPECT_EQ(scene.tracker->config().levels, 2);
+    TrackerConfig negative;
+    negative.levels = -1;
+    const Status st =
+        scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, negative, nullptr);
+    ASSERT_FALSE(st.isOk());
+    EXPECT_NE(std::strstr(st.message(), "levels = -1"), nullptr) << st.message();
+}
+
 // Frames the tracker cannot use.
 
 class TrackerBadFrames : public ::testing::Test {

@@ -44,6 +44,14 @@ int placeEndSpheres(const BodyShape &shape, const WorldPose &world, Eigen::Vecto
 
 }  // namespace
 
+int pyramidLevelsFor(int imageWidth)
+{
+    int levels = 1;
+    for (int width = imageWidth; width > kCoarsestLevelWidth && levels < kMaxPyramidLevels; width = (width + 1) / 2)
+        ++levels;
+    return levels;
+}
+
 TrackerConfig TrackerConfig::paper()
 {
     TrackerConfig c;
@@ -62,9 +70,9 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
                                   const Camera &camera, const TrackerConfig &config, const JointLimits *limits)
 {
     floorKnown_ = false;
-    if (config.levels < 1 || config.levels > kMaxPyramidLevels)
-        return Status::error(ERANGE, "tracker levels = %d outside 1..kMaxPyramidLevels = %d", config.levels,
-                             kMaxPyramidLevels);
+    if (config.levels < 0 || config.levels > kMaxPyramidLevels)
+        return Status::error(ERANGE, "tracker levels = %d outside 0..kMaxPyramidLevels = %d (0: from the image width)",
+                             config.levels, kMaxPyramidLevels);
     if (config.maxFeatures < 1 || config.maxFeatures > kMaxFeaturePoints)
         return Status::error(ERANGE, "tracker maxFeatures = %d outside 1..kMaxFeaturePoints = %d", config.maxFeatures,
                              kMaxFeaturePoints);
@@ -77,6 +85,7 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     layout_ = layout;
     camera_ = camera;
     config_ = config;
+    if (config_.levels == 0) config_.levels = pyramidLevelsFor(camera.width);
     haveLimits_ = limits != nullptr;
     if (limits) limits_ = *limits;
 

@@ -66,8 +66,16 @@ struct PosturePrior {
     }
 };
 
+// The automatic pyramid depth: halve until the coarsest level is at most
+// kCoarsestLevelWidth pixels wide (2 levels at 320×240, 3 at 640×480).
+inline constexpr int kCoarsestLevelWidth = 240;
+int pyramidLevelsFor(int imageWidth);
+
 struct TrackerConfig {
-    int levels = 2;                                   // pyramid levels used (1..kMaxPyramidLevels)
+    // Pyramid levels used, 1..kMaxPyramidLevels; 0 chooses them from the
+    // image width (pyramidLevelsFor): a limb's motion per frame in pixels
+    // grows with the image, so a larger image needs a coarser top level.
+    int levels = 0;
     int iterations[kMaxPyramidLevels] = {3, 4, 6, 6}; // Gauss-Newton iterations, level 0 first
     float presmoothSigma = 0.7f;                      // level-0 blur against sensor noise (px)
 
