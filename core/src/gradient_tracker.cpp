@@ -732,6 +732,7 @@ double GradientTracker::coveredEdge(int u, int v) const
     }
     float full = difference[1];
     if (difference[0] * difference[1] > 0 && std::fabs(difference[0]) > std::fabs(full)) full = difference[0];
+    // Under 6 grey levels of contrast the shares are mostly noise.
     if (std::fabs(full) < 6.0f) return -1;
     double covered = 0;
     for (int k = 1; k < 4; ++k) covered += std::clamp(difference[k] / full, 0.0f, 1.0f);
@@ -1004,12 +1005,15 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         const int points = buildImageRows(level, sigma);
         const int contour = buildContourRows(level) + buildAttractionRows(level);
         // Where the capsules' end spheres are: the floor contact's rows and
-        // the ground cue's measurement both start from them.
+        // the ground cue's measurement both start from them (placed only
+        // when one of them is on: paper() has neither).
+        const bool groundMeasure = level == 0 && it == 0 && config_.groundDepthWeight > 0;
         Eigen::Vector3d ends[2 * kMaxCapsules];
         double bottoms[2 * kMaxCapsules];
-        const int lowest = placeEndSpheres(shape_, world_, ends, bottoms);
+        const int lowest =
+            config_.useFloorContact || groundMeasure ? placeEndSpheres(shape_, world_, ends, bottoms) : -1;
         buildFloorRows(level, ends, bottoms, lowest);
-        if (level == 0 && it == 0) measureGround(ends, bottoms, lowest);
+        if (groundMeasure) measureGround(ends, bottoms, lowest);
         if (level != 0) groundActive_ = false;
         trunkMoments_ = config_.depthRelease > 0 && level == 0 && it == 0;
         trunkInfo_.setZero();
