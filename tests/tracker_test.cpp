@@ -605,25 +605,27 @@ TEST(TrackerGround, APersonStandingStillStaysWhereTheFloorSaysTheyAre)
 // setting). The model often holds the left foot 2-3 cm up while the image
 // shows it standing: read as a foot nearer than the model's, that pulled
 // the body 8 cm towards the camera. Mean MPJPE in mm.
-double waveWithGround(float groundDepthWeight, float groundContactFraction)
+void waveWithGround(float groundDepthWeight, float groundContactFraction, double &mpjpeMm)
 {
     const std::string path = test::sharedDataPath("mocap/bandai-1/dataset-1_bye_childish_001.bvh");
     const host::Motion truth = host::loadMotion(path);
     Scene scene;
-    makeScene(truth, defaultShape(truth.skeleton), host::FramingOptions(), scene);
+    ASSERT_NO_FATAL_FAILURE(makeScene(truth, defaultShape(truth.skeleton), host::FramingOptions(), scene));
     TrackerConfig config;
     config.groundDepthWeight = groundDepthWeight;
     config.groundContactFraction = groundContactFraction;
-    configure(scene, config);
-    return trackRendered(scene, truth).mpjpeMm.mean;
+    ASSERT_NO_FATAL_FAILURE(configure(scene, config));
+    mpjpeMm = trackRendered(scene, truth).mpjpeMm.mean;
 }
 
 TEST(TrackerGround, AFootTheModelHoldsOffTheFloorDoesNotPullAStandingPersonNearer)
 {
     if (test::sharedDataPath("mocap/bandai-1").empty()) GTEST_SKIP() << "../shared/data/mocap/bandai-1 is absent";
-    const double without = waveWithGround(0.0f, TrackerConfig().groundContactFraction);
-    const double with = waveWithGround(TrackerConfig().groundDepthWeight, TrackerConfig().groundContactFraction);
-    const double wide = waveWithGround(TrackerConfig().groundDepthWeight, 0.03f);
+    const TrackerConfig defaults;
+    double without = 0, with = 0, wide = 0;
+    ASSERT_NO_FATAL_FAILURE(waveWithGround(0.0f, defaults.groundContactFraction, without));
+    ASSERT_NO_FATAL_FAILURE(waveWithGround(defaults.groundDepthWeight, defaults.groundContactFraction, with));
+    ASSERT_NO_FATAL_FAILURE(waveWithGround(defaults.groundDepthWeight, 0.03f, wide));
     std::printf("a child waving: MPJPE %.1f mm without the ground cue, %.1f mm with it, %.1f mm with it measuring "
                 "feet up to 3 %% of the body height off the floor\n",
                 without, with, wide);

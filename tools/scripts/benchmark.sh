@@ -86,6 +86,11 @@ variants=(
     # tracker's pixel constants at the big end of the 90-200 px range
     # (docs/tracker.md, "Person size").
     "person-160px|--person-height-px 160 --camera-height-m 0.9|bandai-bye bandai-punch"
+    # A light circling the person once every 4 s, and a body with little
+    # texture: the brightness terms' two weak spots (docs/tracker.md,
+    # "Lighting and texture, measured"), on the slow motions they hurt most.
+    "moving-light|--lighting moving|bandai-bye bandai-dance"
+    "texture-8|--texture-contrast 8|bandai-bye bandai-dance bandai-kick"
 )
 robust_sequences="cmu-131_01 bandai-kick"
 

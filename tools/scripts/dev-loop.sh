@@ -85,11 +85,20 @@ for s in ${seqs//,/ }; do
     esac
     # Renders with extra options are cached apart, under a hash of them.
     d="$out/seq/$s-$size${RENDER_EXTRA:+-$(printf '%s' "$RENDER_EXTRA" | md5sum | cut -c1-8)}"
-    if [ ! -f "$d/video.y4m" ]; then
-        mkdir -p "$d"
-        # shellcheck disable=SC2086 # option lists
-        "$bin" render --motion "$m" --out "$d" --seconds 10 $o ${RENDER_EXTRA:-} --width "$w" --height "$h" \
-            >"$d/render.log" 2>&1 || { echo "dev-loop: render of $s failed (see $d/render.log)" >&2; continue; }
+    # Loops started side by side (one per presmoothing σ) share the cache:
+    # the first renders under the lock, the others wait for its video
+    # instead of tracking a half-written one.
+    mkdir -p "$d"
+    if ! (
+        flock 9
+        if [ ! -f "$d/video.y4m" ]; then
+            # shellcheck disable=SC2086 # option lists
+            "$bin" render --motion "$m" --out "$d" --seconds 10 $o ${RENDER_EXTRA:-} --width "$w" --height "$h" \
+                >"$d/render.log" 2>&1 || { rm -f "$d/video.y4m"; exit 1; }
+        fi
+    ) 9>"$d/.render.lock"; then
+        echo "dev-loop: render of $s failed (see $d/render.log)" >&2
+        continue
     fi
     limits=()
     for x in $t; do limits+=(--limits-from "$x"); done
