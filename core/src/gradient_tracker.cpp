@@ -47,8 +47,7 @@ int placeEndSpheres(const BodyShape &shape, const WorldPose &world, Eigen::Vecto
 int pyramidLevelsFor(int imageWidth)
 {
     int levels = 1;
-    for (int width = imageWidth; width > kCoarsestLevelWidth && levels < kMaxPyramidLevels; width = (width + 1) / 2)
-        ++levels;
+    while (levels < kMaxPyramidLevels && Pyramid::levelExtent(imageWidth, levels - 1) > kCoarsestLevelWidth) ++levels;
     return levels;
 }
 
