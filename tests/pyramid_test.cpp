@@ -171,24 +171,27 @@ TEST(Pyramid, ReadsAStridedView)
 
 TEST(Pyramid, MemoryIsBoundedByTheLargestFrame)
 {
-    EXPECT_EQ(Pyramid::storageFloats(), 640u * 480 + 320 * 240 + 160 * 120 + 80 * 60);
+    // The tracked levels, and the band-pass' two below them.
+    static_assert(kMaxPyramidBuildLevels == 6);
+    EXPECT_EQ(Pyramid::storageFloats(), 640u * 480 + 320 * 240 + 160 * 120 + 80 * 60 + 40 * 30 + 20 * 15);
     auto pyramid = makePyramid();
     EXPECT_GE(pyramid->memoryBytes(), Pyramid::kBytes);
     EXPECT_LE(pyramid->memoryBytes(), Pyramid::kBytes + 256);
     EXPECT_LT(pyramid->memoryBytes(), 1700u * 1000);
     // The largest frame fits with every level.
     Luma luma(kMaxImageWidth, kMaxImageHeight, [](int x, int y) { return (x ^ y) & 255; });
-    ASSERT_TRUE(pyramid->build(luma.view, kMaxPyramidLevels, 1.0f).isOk());
+    ASSERT_TRUE(pyramid->build(luma.view, kMaxPyramidBuildLevels, 1.0f).isOk());
     EXPECT_EQ(pyramid->level(kMaxPyramidLevels - 1).width, 80);
+    EXPECT_EQ(pyramid->level(kMaxPyramidBuildLevels - 1).width, 20);
 }
 
 TEST(Pyramid, RefusesWhatDoesNotFitNamingTheCapacity)
 {
     auto pyramid = makePyramid();
     Luma small(8, 8, [](int, int) { return 1; });
-    Status s = pyramid->build(small.view, 5);
+    Status s = pyramid->build(small.view, 7);
     EXPECT_EQ(s.code(), -ERANGE);
-    EXPECT_STREQ(s.message(), "pyramid of 5 levels requested (1 to kMaxPyramidLevels = 4)");
+    EXPECT_STREQ(s.message(), "pyramid of 7 levels requested (1 to kMaxPyramidBuildLevels = 6)");
     EXPECT_EQ(pyramid->levelCount(), 0);
     EXPECT_EQ(pyramid->build(small.view, 0).code(), -ERANGE);
 
@@ -205,4 +208,104 @@ TEST(Pyramid, RefusesWhatDoesNotFitNamingTheCapacity)
     EXPECT_NE(std::strstr(s.message(), "kMaxPresmoothSigma = 2"), nullptr) << s.message();
     EXPECT_FALSE(pyramid->build(small.view, 1, std::nanf("")).isOk());
     EXPECT_EQ(pyramid->build(ImageView<const std::uint8_t>(), 1).code(), -EINVAL);
+}
+
+namespace {
+
+// A texture with detail at every scale: hashed pixels.
+int texture(int x, int y)
+{
+    unsigned h = static_cast<unsigned>(x) * 73856093u ^ static_cast<unsigned>(y) * 19349663u;
+    h ^= h >> 13;
+    h *= 0x5bd1e995u;
+    return 40 + static_cast<int>((h >> 15) % 120);
+}
+
+}  // namespace
+
+// Light that adds a brightness offset and a linear ramp (a shade that
+// varies slowly over the image) leaves the band-pass samples alone: the
+// binomial levels keep a ramp exactly, so level k and level k + 2 carry the
+// same ramp at the same scene point, and it cancels.
+TEST(PyramidBandPass, IgnoresAnAddedBrightnessRamp)
+{
+    const int w = 160, h = 120;
+    Luma plain(w, h, [](int x, int y) { return texture(x, y); });
+    Luma lit(w, h, [](int x, int y) { return texture(x, y) + 20 + x / 4 + y / 8; });
+    auto a = makePyramid(), b = makePyramid();
+    ASSERT_TRUE(a->build(plain.view, 2 + kBandPassLevelOffset).isOk());
+    ASSERT_TRUE(b->build(lit.view, 2 + kBandPassLevelOffset).isOk());
+    int compared = 0;
+    for (int level = 0; level < 2; ++level)
+        for (float v0 = 20.3f; v0 < h - 20; v0 += 7.1f)
+            for (float u0 = 20.7f; u0 < w - 20; u0 += 6.3f) {
+                float va, gxa, gya, vb, gxb, gyb;
+                ASSERT_TRUE(a->sampleBandPass(level, u0, v0, 1.0f, va, gxa, gya));
+                ASSERT_TRUE(b->sampleBandPass(level, u0, v0, 1.0f, vb, gxb, gyb));
+                // x / 4 and y / 8 are steps of 1 grey level, not a ramp:
+                // they leave up to a grey level of step edges behind.
+                EXPECT_NEAR(vb, va, 1.0f) << "level " << level << " at " << u0 << ", " << v0;
+                ++compared;
+            }
+    EXPECT_GT(compared, 300);
+    // On the raw levels the offset is all there.
+    float raw, gx, gy;
+    ASSERT_TRUE(sampleWithGradient(b->level(0), 80.0f, 60.0f, raw, gx, gy));
+    float plainRaw;
+    ASSERT_TRUE(sampleWithGradient(a->level(0), 80.0f, 60.0f, plainRaw, gx, gy));
+    EXPECT_GT(raw - plainRaw, 30.0f);
+}
+
+// On a ramp (2 grey levels per pixel across, 1 down) level k's gradient
+// is the ramp's slope per level-k pixel, 2^k times the level-0 one; the
+// coarser level's, per its own pixel, is 2^offset times more, and the
+// band-pass takes it per level-k pixel: with weight 1 the two cancel, with
+// weight ½ half remains. The value stays the ramp's mean grey shift.
+TEST(PyramidBandPass, TakesTheCoarseGradientPerFinePixel)
+{
+    Luma ramp(100, 60, [](int x, int y) { return 2 * x + y; });
+    auto pyramid = makePyramid();
+    ASSERT_TRUE(pyramid->build(ramp.view, 2 + kBandPassLevelOffset).isOk());
+    int checked = 0;
+    for (int level = 0; level < 2; ++level) {
+        const float scale = static_cast<float>(1 << level);
+        for (float u0 : {30.3f, 45.5f, 61.75f})
+            for (float v0 : {24.2f, 33.6f}) {
+                float v, gx, gy, raw, rx, ry;
+                ASSERT_TRUE(sampleWithGradient(pyramid->level(level), Pyramid::toLevel(u0, level),
+                                               Pyramid::toLevel(v0, level), raw, rx, ry));
+                EXPECT_NEAR(rx, 2.0f * scale, 1e-3f);
+                EXPECT_NEAR(ry, 1.0f * scale, 1e-3f);
+                ASSERT_TRUE(pyramid->sampleBandPass(level, u0, v0, 1.0f, v, gx, gy));
+                EXPECT_NEAR(v, 128.0f, 1e-3f);
+                EXPECT_NEAR(gx, 0.0f, 1e-3f);
+                EXPECT_NEAR(gy, 0.0f, 1e-3f);
+                ASSERT_TRUE(pyramid->sampleBandPass(level, u0, v0, 0.5f, v, gx, gy));
+                EXPECT_NEAR(v, 0.5f * raw + 64.0f, 1e-3f);
+                EXPECT_NEAR(gx, 1.0f * scale, 1e-3f);
+                EXPECT_NEAR(gy, 0.5f * scale, 1e-3f);
+                ++checked;
+            }
+    }
+    EXPECT_EQ(checked, 12);
+}
+
+TEST(PyramidBandPass, WeightZeroIsTheLevelItselfAndMissingLevelsRefuse)
+{
+    Luma luma(160, 120, [](int x, int y) { return texture(x, y); });
+    auto pyramid = makePyramid();
+    ASSERT_TRUE(pyramid->build(luma.view, 3).isOk());
+    float v, gx, gy, raw, rx, ry;
+    ASSERT_TRUE(pyramid->sampleBandPass(0, 50.5f, 40.25f, 0.0f, v, gx, gy));
+    ASSERT_TRUE(sampleWithGradient(pyramid->level(0), 50.5f, 40.25f, raw, rx, ry));
+    EXPECT_FLOAT_EQ(v, raw);
+    EXPECT_FLOAT_EQ(gx, rx);
+    EXPECT_FLOAT_EQ(gy, ry);
+    // Level 1 needs level 3, which was not built; outputs stay untouched.
+    v = -1.0f;
+    EXPECT_FALSE(pyramid->sampleBandPass(1, 50.5f, 40.25f, 1.0f, v, gx, gy));
+    EXPECT_EQ(v, -1.0f);
+    EXPECT_FALSE(pyramid->sampleBandPass(-1, 50.5f, 40.25f, 1.0f, v, gx, gy));
+    // Near the border the coarse level cannot be sampled.
+    EXPECT_FALSE(pyramid->sampleBandPass(0, 2.0f, 40.25f, 1.0f, v, gx, gy));
 }

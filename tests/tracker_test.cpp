@@ -346,6 +346,46 @@ TEST(TrackerClip, TracksTwoSecondsOfWalkingWithinTheMeasuredBound)
     EXPECT_LT(evaluation.mpjpeMm.mean, kClipMpjpeBoundMm);
 }
 
+// The same clip with the brightness terms on the band-pass
+// (TrackerConfig::bandPass, off by default): the pyramid is built two
+// levels deeper and every sample is a difference of two levels. Measured
+// when the option came (session 12): 88.8 mm (99.4 without); the bound is
+// 1.5 times it.
+constexpr double kMeasuredBandPassClipMpjpeMm = 88.8;
+
+TEST(TrackerClip, TheBandPassTracksTheSameClipWithinItsMeasuredBound)
+{
+    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
+    truth.frames.resize(60);
+    Scene scene;
+    ASSERT_NO_FATAL_FAILURE(makeScene(truth, host::FramingOptions(), scene));
+    TrackerConfig config;
+    config.bandPass = 1.0f;
+    ASSERT_NO_FATAL_FAILURE(configure(scene, config));
+    const host::Evaluation evaluation = trackRendered(scene, truth);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    std::printf("2 s of 131_01, band-pass 1: MPJPE mean %.1f mm, p95 %.1f\n", evaluation.mpjpeMm.mean,
+                evaluation.mpjpeMm.p95);
+    EXPECT_LT(evaluation.mpjpeMm.mean, 1.5 * kMeasuredBandPassClipMpjpeMm);
+}
+
+TEST(TrackerClip, ABandPassOutsideZeroToOneIsRefused)
+{
+    host::Motion still = cmuWalk();
+    still.frames.resize(1);
+    Scene scene;
+    ASSERT_NO_FATAL_FAILURE(makeScene(still, host::FramingOptions(), scene));
+    for (float bad : {-0.1f, 1.5f, std::nanf("")}) {
+        TrackerConfig config;
+        config.bandPass = bad;
+        const Status st =
+            scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
+        ASSERT_FALSE(st.isOk()) << bad;
+        EXPECT_EQ(st.code(), -ERANGE);
+        EXPECT_NE(std::strstr(st.message(), "bandPass"), nullptr) << st.message();
+    }
+}
+
 // ---------------------------------------------------------------------------
 // The pyramid's depth.
 

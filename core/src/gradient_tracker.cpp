@@ -72,6 +72,8 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     if (config.levels < 0 || config.levels > kMaxPyramidLevels)
         return Status::error(ERANGE, "tracker levels = %d outside 0..kMaxPyramidLevels = %d (0: from the image width)",
                              config.levels, kMaxPyramidLevels);
+    if (!(config.bandPass >= 0.0f && config.bandPass <= 1.0f))
+        return Status::error(ERANGE, "tracker bandPass = %g outside 0..1", static_cast<double>(config.bandPass));
     if (config.maxFeatures < 1 || config.maxFeatures > kMaxFeaturePoints)
         return Status::error(ERANGE, "tracker maxFeatures = %d outside 1..kMaxFeaturePoints = %d", config.maxFeatures,
                              kMaxFeaturePoints);
@@ -150,7 +152,7 @@ Status GradientTracker::buildForeground()
 Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, const Pose &initialPose)
 {
     ET_TRY(checkFrame(frame));
-    ET_TRY(pyramid_.build(frame, config_.levels, config_.presmoothSigma));
+    ET_TRY(pyramid_.build(frame, pyramidBuildLevels(), config_.presmoothSigma));
     pose_ = previousPose_ = keyframePose_ = initialPose;
     previousRootVelocity_.setZero();
     steadyMotion_ = 0;
@@ -364,9 +366,21 @@ void GradientTracker::accumulate(int joint, const Eigen::Vector3d &p, const Eige
     }
 }
 
+int GradientTracker::pyramidBuildLevels() const
+{
+    return config_.levels + (config_.bandPass > 0.0f ? kBandPassLevelOffset : 0);
+}
+
+bool GradientTracker::sampleBrightness(int level, const Eigen::Vector2d &uv, float &value, float &gx, float &gy) const
+{
+    const float u0 = static_cast<float>(uv.x()), v0 = static_cast<float>(uv.y());
+    if (config_.bandPass > 0.0f) return pyramid_.sampleBandPass(level, u0, v0, config_.bandPass, value, gx, gy);
+    return sampleWithGradient(pyramid_.level(level), Pyramid::toLevel(u0, level), Pyramid::toLevel(v0, level), value,
+                              gx, gy);
+}
+
 int GradientTracker::buildImageRows(int level, float &sigmaOut)
 {
-    const ImageView<const float> image = pyramid_.level(level);
     const double s = 1.0 / (1 << level);
     const Eigen::Matrix3d RcT = camera_.R.transpose();
     int sampled = 0;
@@ -389,9 +403,7 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
         Eigen::Vector2d uv;
         if (!camera_.project(pc, uv)) continue;
         float value, gx, gy;
-        if (!sampleWithGradient(image, Pyramid::toLevel(static_cast<float>(uv.x()), level),
-                                Pyramid::toLevel(static_cast<float>(uv.y()), level), value, gx, gy))
-            continue;
+        if (!sampleBrightness(level, uv, value, gx, gy)) continue;
         const Eigen::Matrix<double, 2, 3> Jp = s * camera_.projectionJacobian(pc);
         occluded_[i] = inOccluder(uv.x(), uv.y());
         coupling_[i] = (RcT * (Jp.transpose() * Eigen::Vector2d(gx, gy))).cast<float>();
@@ -1100,23 +1112,22 @@ void GradientTracker::rememberFrame(bool keyframe)
         camera_.project(pc, uv);
         bool ok = true;
         float values[kMaxPyramidLevels] = {};
-        for (int k = 0; k < pyramid_.levelCount() && ok; ++k) {
+        for (int k = 0; k < config_.levels && ok; ++k) {
             float gx = 0, gy = 0;
-            ok = sampleWithGradient(pyramid_.level(k), Pyramid::toLevel(static_cast<float>(uv.x()), k),
-                                    Pyramid::toLevel(static_cast<float>(uv.y()), k), values[k], gx, gy);
+            ok = sampleBrightness(k, uv, values[k], gx, gy);
             if (k == 0) score_[s] = gx * gx + gy * gy;
         }
         if (!ok) {
             visible_[s] = false;
             continue;
         }
-        for (int k = 0; k < pyramid_.levelCount(); ++k) previous_[s][k] = values[k];
+        for (int k = 0; k < config_.levels; ++k) previous_[s][k] = values[k];
         previousValid_[s] = true;
         if (!textureValid_[s]) {
-            for (int k = 0; k < pyramid_.levelCount(); ++k) texture_[s][k] = values[k];
+            for (int k = 0; k < config_.levels; ++k) texture_[s][k] = values[k];
             textureValid_[s] = true;
         } else if (keyframe) {
-            for (int k = 0; k < pyramid_.levelCount(); ++k) texture_[s][k] += rate * (values[k] - texture_[s][k]);
+            for (int k = 0; k < config_.levels; ++k) texture_[s][k] += rate * (values[k] - texture_[s][k]);
         }
     }
     if (frame_ > 0) {
@@ -1269,7 +1280,7 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
     result = TrackResult();
     ++frame_;
     result.frame = frame_;
-    ET_TRY(pyramid_.build(frame, config_.levels, config_.presmoothSigma));
+    ET_TRY(pyramid_.build(frame, pyramidBuildLevels(), config_.presmoothSigma));
     ET_TRY(buildForeground());
     if (config_.occluderMemoryFrames > 0)
         for (int c = 0; c < occluderColumns_ * occluderRows_; ++c)

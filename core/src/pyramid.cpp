@@ -64,9 +64,9 @@ void gaussianBlur(const ImageView<const std::uint8_t> &in, const float *weights,
 Status Pyramid::build(const ImageView<const std::uint8_t> &luma, int levels, float presmoothSigma)
 {
     levelCount_ = 0;
-    if (levels < 1 || levels > kMaxPyramidLevels)
-        return Status::error(ERANGE, "pyramid of %d levels requested (1 to kMaxPyramidLevels = %d)", levels,
-                             kMaxPyramidLevels);
+    if (levels < 1 || levels > kMaxPyramidBuildLevels)
+        return Status::error(ERANGE, "pyramid of %d levels requested (1 to kMaxPyramidBuildLevels = %d)", levels,
+                             kMaxPyramidBuildLevels);
     if (luma.empty()) return Status::error(EINVAL, "pyramid: empty input image (%d x %d)", luma.width, luma.height);
     if (luma.width > kMaxImageWidth)
         return Status::error(ERANGE, "pyramid: image width %d exceeds kMaxImageWidth = %d", luma.width,
@@ -92,6 +92,22 @@ Status Pyramid::build(const ImageView<const std::uint8_t> &luma, int levels, flo
     for (int k = 0; k + 1 < levels; ++k) downsample(k);
     levelCount_ = levels;
     return Status::ok();
+}
+
+bool Pyramid::sampleBandPass(int level, float u0, float v0, float weight, float &value, float &gx, float &gy) const
+{
+    const int coarse = level + kBandPassLevelOffset;
+    if (level < 0 || coarse >= levelCount_) return false;
+    float fine, fineX, fineY, smooth, smoothX, smoothY;
+    if (!sampleWithGradient(this->level(level), toLevel(u0, level), toLevel(v0, level), fine, fineX, fineY) ||
+        !sampleWithGradient(this->level(coarse), toLevel(u0, coarse), toLevel(v0, coarse), smooth, smoothX, smoothY))
+        return false;
+    // A level-k pixel is 2^-offset pixels of the coarser level.
+    constexpr float kScale = 1.0f / static_cast<float>(1 << kBandPassLevelOffset);
+    value = fine - weight * (smooth - 128.0f);
+    gx = fineX - weight * kScale * smoothX;
+    gy = fineY - weight * kScale * smoothY;
+    return true;
 }
 
 void Pyramid::convertLevel0(const ImageView<const std::uint8_t> &luma)

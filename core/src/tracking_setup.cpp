@@ -51,6 +51,7 @@ constexpr Setting kSettings[] = {
     {"min_radius_px", &TrackerConfig::minRadiusPx, nullptr},
     {"min_facing", &TrackerConfig::minFacing, nullptr},
     {"presmooth_sigma", &TrackerConfig::presmoothSigma, nullptr},
+    {"band_pass", &TrackerConfig::bandPass, nullptr},
     {"foreground_low", &TrackerConfig::foregroundLow, nullptr},
     {"foreground_ramp", &TrackerConfig::foregroundRamp, nullptr},
     {"lost_overlap", &TrackerConfig::lostOverlap, nullptr},

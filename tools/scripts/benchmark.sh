@@ -115,8 +115,10 @@ fi
 track_timeout=600
 
 # no-limits: the default as the interface's bare command runs it, without
-# --limits-from (docs/tracker.md, "What the limits are worth").
-configs=("default|" "no-limits|" "no-texture|--no-texture" "paper|--config paper")
+# --limits-from (docs/tracker.md, "What the limits are worth"). band-pass: the
+# brightness terms on a difference of Gaussians (docs/tracker.md, "Band-pass
+# brightness"), off by default.
+configs=("default|" "no-limits|" "no-texture|--no-texture" "paper|--config paper" "band-pass|--set band_pass=1")
 
 # number: the first match of a sed expression in a file, or "-".
 extract() { sed -n "$1" "$2" | head -n 1 | grep . || echo "-"; }

@@ -37,6 +37,11 @@ inline constexpr int kMaxContourPoints = 512;
 // Parameters one body point depends on: root translation + its chain.
 inline constexpr int kMaxChainParams = 3 + 3 * kMaxChainLength;
 inline constexpr int kMaxPyramidLevels = 4;
+// The brightness terms' optional band-pass (TrackerConfig::bandPass)
+// subtracts the level this many below each tracked one, so a pyramid holds
+// up to that many more levels than are tracked (a few KiB at 640 × 480).
+inline constexpr int kBandPassLevelOffset = 2;
+inline constexpr int kMaxPyramidBuildLevels = kMaxPyramidLevels + kBandPassLevelOffset;
 inline constexpr int kMaxImageWidth = 640;
 inline constexpr int kMaxImageHeight = 480;
 inline constexpr std::size_t kMaxImagePixels =

@@ -78,6 +78,13 @@ struct TrackerConfig {
     int levels = 0;
     int iterations[kMaxPyramidLevels] = {3, 4, 6, 6}; // Gauss-Newton iterations, level 0 first
     float presmoothSigma = 0.7f;                      // level-0 blur against sensor noise (px)
+    // The brightness terms (texture memory and previous frame) read level k
+    // minus bandPass × level k + kBandPassLevelOffset (Pyramid::
+    // sampleBandPass), 0..1: 0 the levels as they are, 1 a difference of
+    // Gaussians that ignores slow shading. Off by default: it pays under a
+    // light that changes and costs a fixed one (docs/tracker.md, "Band-pass
+    // brightness").
+    float bandPass = 0.0f;
 
     int maxFeatures = 700;          // ≤ kMaxFeaturePoints
     int minFeaturesPerCapsule = 6;  // every visible segment keeps some points
@@ -300,6 +307,10 @@ private:
     void selectFeatures();
     void solveLevel(int level, int iterations, const Pose &predicted, TrackResult &result);
     int buildImageRows(int level, float &sigmaOut);
+    // The brightness the two brightness terms compare at level-0 point uv
+    // on level k, and its gradient in level-k pixels (bandPass applied).
+    bool sampleBrightness(int level, const Eigen::Vector2d &uv, float &value, float &gx, float &gy) const;
+    int pyramidBuildLevels() const;
     int buildContourRows(int level);
     int buildAttractionRows(int level);
     // ends, bottoms, lowest: placeEndSpheres of the current pose.

@@ -39,7 +39,7 @@ constexpr int pyramidLevelExtent(int extent0, int level)
 constexpr std::size_t pyramidStorageFloats()
 {
     std::size_t n = 0;
-    for (int k = 0; k < kMaxPyramidLevels; ++k)
+    for (int k = 0; k < kMaxPyramidBuildLevels; ++k)
         n += static_cast<std::size_t>(pyramidLevelExtent(kMaxImageWidth, k)) *
              static_cast<std::size_t>(pyramidLevelExtent(kMaxImageHeight, k));
     return n;
@@ -65,7 +65,7 @@ public:
     static constexpr int kMaxPresmoothRadius = 6;
     static constexpr float kMaxPresmoothSigma = kMaxPresmoothRadius / 3.0f;
 
-    // Builds `levels` levels (1..kMaxPyramidLevels) from an 8-bit luma frame
+    // Builds `levels` levels (1..kMaxPyramidBuildLevels) from an 8-bit luma frame
     // of at most kMaxImageWidth × kMaxImageHeight. presmoothSigma > 0 blurs
     // level 0 with a separable Gaussian of that σ (pixels, ≤ kMaxPresmoothSigma).
     // On failure the pyramid is left empty.
@@ -77,6 +77,16 @@ public:
     {
         return ImageView<const float>(storage_ + offsets_[k], widths_[k], heights_[k]);
     }
+
+    // The band-pass sample of level k at the level-0 point (u0, v0):
+    // level k minus `weight` × level k + kBandPassLevelOffset at the same
+    // scene point, about mid-grey (+ weight·128), with its gradient in
+    // level-k pixels. With weight 1 it is a difference of Gaussians: what
+    // varies slowly over the image (shading, a light that moves, an offset
+    // or a linear ramp of brightness, which the binomial levels keep exactly)
+    // cancels, texture stays. False, outputs untouched, where either level
+    // cannot be sampled (sampleWithGradient) or the coarser one was not built.
+    bool sampleBandPass(int level, float u0, float v0, float weight, float &value, float &gx, float &gy) const;
 
     // A Pyramid holds all its pixels inline (make it static or a member of a
     // static object): kBytes is its pixel buffers, memoryBytes() everything.
@@ -93,9 +103,9 @@ private:
     void downsample(int k);
 
     int levelCount_ = 0;
-    int widths_[kMaxPyramidLevels] = {};
-    int heights_[kMaxPyramidLevels] = {};
-    std::size_t offsets_[kMaxPyramidLevels] = {};
+    int widths_[kMaxPyramidBuildLevels] = {};
+    int heights_[kMaxPyramidBuildLevels] = {};
+    std::size_t offsets_[kMaxPyramidBuildLevels] = {};
     float storage_[pyramidStorageFloats()];
     float row_[kMaxImageWidth + 2 * kRowPad];  // one padded row of the separable filters
     float ring_[(2 * kMaxPresmoothRadius + 1) * kMaxImageWidth];  // presmoothed rows awaiting the vertical taps

@@ -48,6 +48,7 @@ struct DaemonConfig {
         int levels = 0;
         char fixed[kMaxConfigString] = {};  // comma-separated joints kept at the initial pose
         bool recoverOnLoss = false;
+        double bandPass = 0.0;  // TrackerConfig::bandPass: 1 for a scene whose light changes
     } tracker;
     struct Output {
         char json[kMaxConfigString] = "-";  // "-": standard output; "": none
