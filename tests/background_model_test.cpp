@@ -241,3 +241,88 @@ TEST(BackgroundModel, AVacatedPixelEntersAfterStillFramesThenBlends)
     EXPECT_EQ(model->mean().at(0, 0), 101 * 128);
     EXPECT_EQ(model->mean().at(1, 0), 50 * 128);
 }
+
+// ---------------------------------------------------------------------------
+// The exposure ratio.
+
+namespace {
+
+struct ExposureScene {
+    static constexpr int kW = 160, kH = 120;
+    std::vector<float> background = std::vector<float>(kW * kH);
+    std::vector<std::uint8_t> noMask = std::vector<std::uint8_t>(kW * kH, 0);
+    std::unique_ptr<BackgroundModel> model = std::make_unique<BackgroundModel>();
+
+    ExposureScene()
+    {
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<float> grey(30.0f, 200.0f);
+        for (float &g : background) g = grey(rng);
+        EXPECT_TRUE(model->reset(kW, kH).isOk());
+        model->initialize(ImageView<const float>(background.data(), kW, kH),
+                          ImageView<const std::uint8_t>(noMask.data(), kW, kH));
+    }
+    // The background at `gain` with Gaussian noise of sigma grey levels.
+    std::vector<float> frame(float gain, float sigma) const
+    {
+        std::mt19937 rng(11);
+        std::normal_distribution<float> noise(0.0f, sigma);
+        std::vector<float> out(background.size());
+        for (std::size_t i = 0; i < out.size(); ++i) out[i] = std::clamp(gain * background[i] + noise(rng), 0.0f, 255.0f);
+        return out;
+    }
+    float ratio(const std::vector<float> &f, const std::vector<std::uint8_t> &mask) const
+    {
+        return model->exposureRatio(ImageView<const float>(f.data(), kW, kH),
+                                    ImageView<const std::uint8_t>(mask.data(), kW, kH));
+    }
+};
+
+}  // namespace
+
+TEST(BackgroundExposure, MeasuresTheGainOfTheWholeFrame)
+{
+    ExposureScene scene;
+    for (float gain : {0.6f, 0.83f, 1.0f, 1.17f, 1.5f})
+        EXPECT_NEAR(scene.ratio(scene.frame(gain, 2.0f), scene.noMask), gain, 0.004f * gain) << gain;
+    // Unchanged exposure, sensor noise only: well inside the tracker's
+    // dead band of ±0.5 %.
+    EXPECT_NEAR(scene.ratio(scene.frame(1.0f, 2.0f), scene.noMask), 1.0f, 0.001f);
+}
+
+TEST(BackgroundExposure, IgnoresTheMaskedBodyAndAnOccluderOnAThirdOfTheImage)
+{
+    ExposureScene scene;
+    std::vector<float> frame = scene.frame(1.2f, 2.0f);
+    std::vector<std::uint8_t> mask(frame.size(), 0);
+    // A bright body under the mask, and a dark panel over the left third
+    // that the mask does not cover.
+    for (int y = 20; y < 100; ++y)
+        for (int x = 70; x < 100; ++x) {
+            frame[static_cast<std::size_t>(y) * ExposureScene::kW + x] = 250.0f;
+            mask[static_cast<std::size_t>(y) * ExposureScene::kW + x] = 255;
+        }
+    for (int y = 0; y < ExposureScene::kH; ++y)
+        for (int x = 0; x < ExposureScene::kW / 3; ++x) frame[static_cast<std::size_t>(y) * ExposureScene::kW + x] = 40.0f;
+    EXPECT_NEAR(scene.ratio(frame, mask), 1.2f, 0.03f);
+}
+
+TEST(BackgroundExposure, TooFewUsablePixelsOrAGainBeyondTwoGiveZero)
+{
+    ExposureScene scene;
+    // Everything masked: nothing to compare.
+    const std::vector<std::uint8_t> all(scene.background.size(), 255);
+    EXPECT_EQ(scene.ratio(scene.frame(1.1f, 2.0f), all), 0.0f);
+    // A saturated frame: no pixel counts.
+    EXPECT_EQ(scene.ratio(std::vector<float>(scene.background.size(), 255.0f), scene.noMask), 0.0f);
+    // Beyond ½..2 the ratio is not measured.
+    EXPECT_EQ(scene.ratio(scene.frame(0.3f, 0.0f), scene.noMask), 0.0f);
+    // A model that has seen nothing.
+    auto empty = std::make_unique<BackgroundModel>();
+    ASSERT_TRUE(empty->reset(ExposureScene::kW, ExposureScene::kH).isOk());
+    const std::vector<float> f = scene.frame(1.0f, 0.0f);
+    EXPECT_EQ(empty->exposureRatio(ImageView<const float>(f.data(), ExposureScene::kW, ExposureScene::kH),
+                                   ImageView<const std::uint8_t>(scene.noMask.data(), ExposureScene::kW,
+                                                                 ExposureScene::kH)),
+              0.0f);
+}

@@ -309,3 +309,17 @@ TEST(PyramidBandPass, WeightZeroIsTheLevelItselfAndMissingLevelsRefuse)
     // Near the border the coarse level cannot be sampled.
     EXPECT_FALSE(pyramid->sampleBandPass(0, 2.0f, 40.25f, 1.0f, v, gx, gy));
 }
+
+TEST(Pyramid, ScalingTheLevelsIsThePyramidOfTheScaledFrame)
+{
+    Luma frame(97, 61, [](int x, int y) { return texture(x, y) / 2; });
+    Luma doubled(97, 61, [](int x, int y) { return 2 * (texture(x, y) / 2); });
+    auto a = makePyramid(), b = makePyramid();
+    ASSERT_TRUE(a->build(frame.view, 4, 0.7f).isOk());
+    ASSERT_TRUE(b->build(doubled.view, 4, 0.7f).isOk());
+    a->scale(2.0f);
+    for (int k = 0; k < 4; ++k)
+        for (int y = 0; y < a->level(k).height; ++y)
+            for (int x = 0; x < a->level(k).width; ++x)
+                ASSERT_NEAR(a->level(k).at(x, y), b->level(k).at(x, y), 1e-3f) << "level " << k << " at " << x << ", " << y;
+}

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -100,9 +101,11 @@ Pose poseOfFrame(const host::Motion &motion, int frame)
 
 // Renders every frame of truth through the configured scene, tracks it from
 // the first frame's true pose and scores the tracked motion.
-host::Evaluation trackRendered(Scene &scene, const host::Motion &truth)
+host::Evaluation trackRendered(Scene &scene, const host::Motion &truth,
+                               const host::RenderOptions &render = host::RenderOptions(),
+                               const std::function<void(int, const TrackResult &)> &onFrame = {})
 {
-    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera);
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera, render);
     host::Motion tracked = truth;
     std::vector<std::uint8_t> luma;
     for (int f = 0; f < truth.frameCount(); ++f) {
@@ -112,6 +115,7 @@ host::Evaluation trackRendered(Scene &scene, const host::Motion &truth)
                                  : scene.tracker->track(view(luma), result);
         EXPECT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
         if (!st.isOk()) break;
+        if (f > 0 && onFrame) onFrame(f, result);
         channelsFromPose(scene.skeleton, scene.tracker->pose(), truth.frames[f].data(), tracked.frames[f].data());
     }
     host::EvaluationOptions options;
@@ -367,6 +371,42 @@ TEST(TrackerClip, TheBandPassTracksTheSameClipWithinItsMeasuredBound)
     std::printf("2 s of 131_01, band-pass 1: MPJPE mean %.1f mm, p95 %.1f\n", evaluation.mpjpeMm.mean,
                 evaluation.mpjpeMm.p95);
     EXPECT_LT(evaluation.mpjpeMm.mean, 1.5 * kMeasuredBandPassClipMpjpeMm);
+}
+
+// A camera's automatic exposure at work: the whole frame's gain swings by
+// ±20 % over 60 frames. The tracker measures it against the background
+// model and takes it out; without that the background turns to foreground.
+TEST(TrackerClip, ExposureThatDriftsIsMeasuredAndTakenOut)
+{
+    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
+    truth.frames.resize(60);
+    host::RenderOptions render;
+    render.exposureDrift = 0.2;
+    render.exposurePeriodFrames = 60;
+    Scene scene;
+    ASSERT_NO_FATAL_FAILURE(makeScene(truth, host::FramingOptions(), scene));
+    ASSERT_NO_FATAL_FAILURE(configure(scene, TrackerConfig()));
+    double worst = 0;
+    const host::Evaluation compensated = trackRendered(scene, truth, render, [&](int f, const TrackResult &r) {
+        const double gain = 1.0 + render.exposureDrift * std::sin(2.0 * kPi * f / render.exposurePeriodFrames);
+        worst = std::max(worst, std::fabs(r.exposure / gain - 1.0));
+    });
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    TrackerConfig off;
+    off.useExposureCompensation = false;
+    ASSERT_NO_FATAL_FAILURE(configure(scene, off));
+    const host::Evaluation uncompensated = trackRendered(scene, truth, render);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    std::printf("exposure ±20 %%: measured within %.2f %% of the true gain; MPJPE mean %.1f mm, without the "
+                "compensation %.1f mm\n",
+                100.0 * worst, compensated.mpjpeMm.mean, uncompensated.mpjpeMm.mean);
+    // The model learns the frames after they are compensated, so what the
+    // dead band (0.5 %) leaves in them creeps into it: 0.73 % when
+    // measured (96.7 mm with the compensation, 163.5 without; 99.4 mm
+    // for the same clip at a fixed exposure).
+    EXPECT_LT(worst, 0.01);
+    EXPECT_LT(compensated.mpjpeMm.mean, kClipMpjpeBoundMm);
+    EXPECT_GT(uncompensated.mpjpeMm.mean, 1.3 * compensated.mpjpeMm.mean);
 }
 
 TEST(TrackerClip, ABandPassOutsideZeroToOneIsRefused)

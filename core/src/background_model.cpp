@@ -107,6 +107,39 @@ float BackgroundModel::noiseSigma(const ImageView<const float> &frame, int strid
     return 1.4826f * (bin + 0.5f) / 4.0f;
 }
 
+float BackgroundModel::exposureRatio(const ImageView<const float> &frame, const ImageView<const std::uint8_t> &mask,
+                                     int stride) const
+{
+    // Bins of 0.5 % in log ratio over ln ½ .. ln 2: 278 of them; a frame of
+    // thousands of background pixels puts the median within a bin.
+    constexpr float kLogRange = 0.6931472f;  // ln 2
+    constexpr float kBinWidth = 0.005f;
+    constexpr int kBins = static_cast<int>(2.0f * kLogRange / kBinWidth) + 1;
+    int histogram[kBins] = {};
+    int total = 0;
+    constexpr float kMinGrey = 16.0f, kSaturated = 254.0f;
+    for (int y = 0; y < height_; y += stride) {
+        const float *in = frame.row(y);
+        const std::uint8_t *m = mask.row(y);
+        const std::uint16_t *b = mean_ + static_cast<std::size_t>(y) * width_;
+        for (int x = 0; x < width_; x += stride) {
+            if (b[x] == kUnseen || m[x] != 0) continue;
+            const float model = b[x] * (1.0f / kScale);
+            if (model < kMinGrey || in[x] >= kSaturated || in[x] <= 0.0f) continue;
+            const float r = std::log(in[x] / model);
+            if (!(r > -kLogRange && r < kLogRange)) continue;
+            ++histogram[static_cast<int>((r + kLogRange) / kBinWidth)];
+            ++total;
+        }
+    }
+    if (total < kMinExposurePixels) return 0.0f;
+    int seen = 0, bin = 0;
+    while (bin < kBins - 1 && 2 * (seen + histogram[bin]) < total) seen += histogram[bin++];
+    // Linear within the median's bin.
+    const float within = histogram[bin] > 0 ? (0.5f * total - seen) / histogram[bin] : 0.5f;
+    return std::exp(-kLogRange + (bin + within) * kBinWidth);
+}
+
 Status ForegroundPyramid::build(const BackgroundModel &background, const ImageView<const float> &frame, int levels,
                                 float low, float high)
 {

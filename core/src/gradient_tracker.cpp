@@ -366,6 +366,23 @@ void GradientTracker::accumulate(int joint, const Eigen::Vector3d &p, const Eige
     }
 }
 
+void GradientTracker::compensateExposure(TrackResult &result)
+{
+    if (!config_.useExposureCompensation) return;
+    // mask_ still holds the last frame's body (rememberFrame), which is
+    // what keeps the person out of the ratio.
+    const float ratio = background_.exposureRatio(pyramid_.level(0), mask_.view());
+    if (!(ratio > 0.0f)) return;
+    result.exposure = ratio;
+    // A frame of an unchanged exposure measures within ±0.06 % of 1 (sensor
+    // noise); scaling it by that would change nothing but the rounding.
+    // Beyond the dead band the excess is taken out, so the correction
+    // starts continuously.
+    const float log = std::log(ratio), band = config_.exposureDeadband;
+    const float excess = log > band ? log - band : (log < -band ? log + band : 0.0f);
+    if (excess != 0.0f) pyramid_.scale(std::exp(-excess));
+}
+
 int GradientTracker::pyramidBuildLevels() const
 {
     return config_.levels + (config_.bandPass > 0.0f ? kBandPassLevelOffset : 0);
@@ -1281,6 +1298,7 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
     ++frame_;
     result.frame = frame_;
     ET_TRY(pyramid_.build(frame, pyramidBuildLevels(), config_.presmoothSigma));
+    compensateExposure(result);
     ET_TRY(buildForeground());
     if (config_.occluderMemoryFrames > 0)
         for (int c = 0; c < occluderColumns_ * occluderRows_; ++c)

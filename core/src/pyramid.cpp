@@ -94,6 +94,14 @@ Status Pyramid::build(const ImageView<const std::uint8_t> &luma, int levels, flo
     return Status::ok();
 }
 
+void Pyramid::scale(float factor)
+{
+    if (levelCount_ == 0) return;
+    const std::size_t n = offsets_[levelCount_ - 1] +
+                          static_cast<std::size_t>(widths_[levelCount_ - 1]) * heights_[levelCount_ - 1];
+    for (std::size_t i = 0; i < n; ++i) storage_[i] *= factor;
+}
+
 bool Pyramid::sampleBandPass(int level, float u0, float v0, float weight, float &value, float &gx, float &gy) const
 {
     const int coarse = level + kBandPassLevelOffset;

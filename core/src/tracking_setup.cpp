@@ -52,6 +52,7 @@ constexpr Setting kSettings[] = {
     {"min_facing", &TrackerConfig::minFacing, nullptr},
     {"presmooth_sigma", &TrackerConfig::presmoothSigma, nullptr},
     {"band_pass", &TrackerConfig::bandPass, nullptr},
+    {"exposure_deadband", &TrackerConfig::exposureDeadband, nullptr},
     {"foreground_low", &TrackerConfig::foregroundLow, nullptr},
     {"foreground_ramp", &TrackerConfig::foregroundRamp, nullptr},
     {"lost_overlap", &TrackerConfig::lostOverlap, nullptr},

@@ -520,6 +520,7 @@ Status Daemon::emitFrame(const hal::Frame &frame, long long skipped)
         json.key("features"), json.integer(t.features);
         json.key("silhouette_iou"), json.number(t.silhouetteOverlap);
         json.key("residual_grey"), json.number(t.residualGrey);
+        json.key("exposure"), json.number(t.exposure);
         json.key("lost"), json.boolean(t.lost);
         json.key("completed_joints"), json.integer(result_.completedJoints);
         if (config_.output.jsonPose) {

@@ -116,6 +116,8 @@ int run(int argc, char **argv)
         .option("lighting", "fixed | orientation (brightness follows limb orientation) | moving", "fixed")
         .option("light-period", "frames per turn of the moving light", "120")
         .option("contrast", "contrast around mid-grey (0.3: low contrast)", "1")
+        .option("exposure-drift", "automatic exposure at work: frame gain 1 + A·sin(2π·frame / period)", "0")
+        .option("exposure-period", "frames per cycle of --exposure-drift", "150")
         .option("texture-contrast", "body texture amplitude, grey levels", "40")
         .option("texture-scale", "body texture feature size, times 60 mm", "1")
         .option("texture-seed", "which textures and albedos the capsules get", "0")
@@ -148,6 +150,10 @@ int run(int argc, char **argv)
     options.lighting = parseLighting(cl.get("lighting"));
     options.lightPeriodFrames = cl.getDouble("light-period");
     options.contrast = cl.getDouble("contrast");
+    options.exposureDrift = cl.getDouble("exposure-drift");
+    options.exposurePeriodFrames = cl.getDouble("exposure-period");
+    if (!(options.exposureDrift >= 0 && options.exposureDrift < 1) || !(options.exposurePeriodFrames > 0))
+        throw std::runtime_error("--exposure-drift must be 0 to below 1 and --exposure-period positive");
     options.textureContrast = cl.getDouble("texture-contrast");
     options.textureScale = cl.getDouble("texture-scale");
     options.background = parseBackground(cl.get("background"));

@@ -48,6 +48,7 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
     if (preset == "paper") config = TrackerConfig::paper();
     else if (preset != "default") throw std::runtime_error("--config must be 'default' or 'paper', got '" + preset + "'");
     if (cl.flagSet("no-texture")) config.useTexture = false;
+    if (cl.flagSet("no-exposure-compensation")) config.useExposureCompensation = false;
     if (cl.flagSet("no-silhouette")) config.useSilhouette = false;
     if (cl.flagSet("no-motion-prior")) config.useMotionPrior = false;
     if (cl.flagSet("no-joint-limits")) config.useJointLimits = false;
@@ -80,6 +81,7 @@ std::string jsonLine(const Skeleton &skeleton, const ParameterLayout &layout, co
     json.key("iterations"), json.integer(r.iterations);
     json.key("silhouette_iou"), json.number(r.silhouetteOverlap);
     json.key("residual_grey"), json.number(r.residualGrey);
+    json.key("exposure"), json.number(r.exposure);
     json.key("lost"), json.boolean(r.lost);
     json.key("recovered"), json.boolean(r.recovered);
     json.key("observed");
@@ -276,6 +278,7 @@ int track(int argc, char **argv)
         .option("levels", "pyramid levels (default: from the image width, 2 at 320x240, 3 at 640x480)")
         .option("max-frames", "stop after this many frames")
         .flag("no-texture", "disable the texture-memory (drift) term")
+        .flag("no-exposure-compensation", "track the frames at the exposure they come with")
         .flag("no-silhouette", "disable the silhouette term")
         .flag("no-motion-prior", "disable the damped-velocity prior")
         .flag("no-joint-limits", "disable the joint limits")

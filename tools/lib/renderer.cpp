@@ -483,6 +483,11 @@ void Renderer::finish(std::vector<float> &image, int frameIndex, std::vector<std
     const int w = camera_.width, h = camera_.height;
     if (options_.contrast != 1.0)
         for (float &g : image) g = static_cast<float>(128.0 + options_.contrast * (g - 128.0));
+    if (options_.exposureDrift != 0.0) {
+        const double gain =
+            1.0 + options_.exposureDrift * std::sin(2.0 * M_PI * frameIndex / options_.exposurePeriodFrames);
+        for (float &g : image) g = static_cast<float>(gain * g);
+    }
 
     if (options_.blurSigma > 0) {
         const int radius = static_cast<int>(std::ceil(3 * options_.blurSigma));

@@ -47,6 +47,14 @@ public:
     // pixels (mostly background, so mostly sensor noise), from a histogram
     // of every `stride`-th pixel.
     float noiseSigma(const ImageView<const float> &frame, int stride = 3) const;
+    // The camera's exposure relative to the model's: the median over known
+    // pixels outside `mask` (every `stride`-th, where the model is brighter
+    // than 16 grey levels and the frame is not saturated) of frame ÷ model,
+    // from a histogram of log ratios between ½ and 2. 0 when fewer than
+    // kMinExposurePixels pixels count or the median lies outside ½..2.
+    static constexpr int kMinExposurePixels = 200;
+    float exposureRatio(const ImageView<const float> &frame, const ImageView<const std::uint8_t> &mask,
+                        int stride = 3) const;
     ImageView<const std::uint16_t> mean() const { return ImageView<const std::uint16_t>(mean_, width_, height_); }
 
 private:

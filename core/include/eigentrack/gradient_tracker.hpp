@@ -85,6 +85,13 @@ struct TrackerConfig {
     // light that changes and costs a fixed one (docs/tracker.md, "Band-pass
     // brightness").
     float bandPass = 0.0f;
+    // Each frame is brought to the background model's exposure
+    // (BackgroundModel::exposureRatio) before anything looks at it, so that
+    // a camera's automatic exposure neither turns the background into
+    // foreground nor changes the body's brightness. Ratios within
+    // exp(±exposureDeadband) of 1 are left alone.
+    bool useExposureCompensation = true;
+    float exposureDeadband = 0.005f;
 
     int maxFeatures = 700;          // ≤ kMaxFeaturePoints
     int minFeaturesPerCapsule = 6;  // every visible segment keeps some points
@@ -250,6 +257,7 @@ struct TrackResult {
     int iterations = 0;
     float silhouetteOverlap = -1;  // IoU of the model and the foreground (−1 when unknown)
     float residualGrey = 0;        // robust scale of the brightness residuals
+    float exposure = 1;            // the frame's exposure ÷ the background model's (1 when not measured)
     bool lost = false;
     bool recovered = false;
     int featuresPerCapsule[kMaxCapsules] = {};
@@ -309,6 +317,7 @@ private:
     int buildImageRows(int level, float &sigmaOut);
     // The brightness the two brightness terms compare at level-0 point uv
     // on level k, and its gradient in level-k pixels (bandPass applied).
+    void compensateExposure(TrackResult &result);
     bool sampleBrightness(int level, const Eigen::Vector2d &uv, float &value, float &gx, float &gy) const;
     int pyramidBuildLevels() const;
     int buildContourRows(int level);

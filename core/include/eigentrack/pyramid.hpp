@@ -72,6 +72,9 @@ public:
     Status build(const ImageView<const std::uint8_t> &luma, int levels, float presmoothSigma = 0.0f);
 
     int levelCount() const { return levelCount_; }
+    // Multiplies every pixel of every level by factor (levels are linear in
+    // the frame, so this is the pyramid of the scaled frame).
+    void scale(float factor);
     // Level k (0 ≤ k < levelCount()), grey levels 0..255 as float.
     ImageView<const float> level(int k) const
     {

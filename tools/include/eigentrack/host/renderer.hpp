@@ -46,6 +46,11 @@ struct RenderOptions {
     Lighting lighting = Lighting::Fixed;
     double lightPeriodFrames = 120;    // Lighting::Moving: frames per turn of the light
     double contrast = 1.0;             // grey g becomes 128 + contrast·(g − 128), before noise
+    // A camera's automatic exposure at work: every grey of frame i is
+    // multiplied by 1 + exposureDrift·sin(2π·i / exposurePeriodFrames),
+    // after the contrast and before blur and noise.
+    double exposureDrift = 0.0;
+    double exposurePeriodFrames = 150;
     double textureContrast = 40;       // amplitude of the body texture around each albedo, grey levels
     double textureScale = 1.0;         // multiplies the texture's feature size (60 mm and 30 mm octaves)
     BackgroundTexture background = BackgroundTexture::Noise;
