@@ -91,6 +91,9 @@ variants=(
     # "Lighting and texture, measured"), on the slow motions they hurt most.
     "moving-light|--lighting moving|bandai-bye bandai-dance"
     "texture-8|--texture-contrast 8|bandai-bye bandai-dance bandai-kick"
+    # A camera's automatic exposure at work: the frame's gain swings by
+    # ±20 % every 5 s (docs/tracker.md, "Exposure compensation").
+    "exposure-drift|--exposure-drift 0.2"
 )
 robust_sequences="cmu-131_01 bandai-kick"
 
