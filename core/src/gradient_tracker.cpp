@@ -59,6 +59,7 @@ TrackerConfig TrackerConfig::paper()
     c.useMotionPrior = false;
     c.useJointLimits = false;
     c.useFloorContact = false;
+    c.useExposureCompensation = false;
     c.depthRelease = 0.0f;
     c.groundDepthWeight = 0.0f;
     c.loss = RobustLoss::None;
