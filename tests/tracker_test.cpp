@@ -409,7 +409,7 @@ TEST(TrackerClip, ExposureThatDriftsIsMeasuredAndTakenOut)
     EXPECT_GT(uncompensated.mpjpeMm.mean, 1.3 * compensated.mpjpeMm.mean);
 }
 
-TEST(TrackerClip, ABandPassOutsideZeroToOneIsRefused)
+TEST(TrackerClip, ABandPassOrAnExposureDeadBandOutOfRangeIsRefused)
 {
     host::Motion still = cmuWalk();
     still.frames.resize(1);
@@ -423,6 +423,14 @@ TEST(TrackerClip, ABandPassOutsideZeroToOneIsRefused)
         ASSERT_FALSE(st.isOk()) << bad;
         EXPECT_EQ(st.code(), -ERANGE);
         EXPECT_NE(std::strstr(st.message(), "bandPass"), nullptr) << st.message();
+    }
+    for (float bad : {-0.01f, 0.6f, std::nanf("")}) {
+        TrackerConfig config;
+        config.exposureDeadband = bad;
+        const Status st =
+            scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
+        ASSERT_FALSE(st.isOk()) << bad;
+        EXPECT_NE(std::strstr(st.message(), "exposureDeadband"), nullptr) << st.message();
     }
 }
 

@@ -75,6 +75,9 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
                              config.levels, kMaxPyramidLevels);
     if (!(config.bandPass >= 0.0f && config.bandPass <= 1.0f))
         return Status::error(ERANGE, "tracker bandPass = %g outside 0..1", static_cast<double>(config.bandPass));
+    if (!(config.exposureDeadband >= 0.0f && config.exposureDeadband <= 0.5f))
+        return Status::error(ERANGE, "tracker exposureDeadband = %g outside 0..0.5",
+                             static_cast<double>(config.exposureDeadband));
     if (config.maxFeatures < 1 || config.maxFeatures > kMaxFeaturePoints)
         return Status::error(ERANGE, "tracker maxFeatures = %d outside 1..kMaxFeaturePoints = %d", config.maxFeatures,
                              kMaxFeaturePoints);
@@ -379,8 +382,8 @@ void GradientTracker::compensateExposure(TrackResult &result)
     // noise); scaling it by that would change nothing but the rounding.
     // Beyond the dead band the excess is taken out, so the correction
     // starts continuously.
-    const float log = std::log(ratio), band = config_.exposureDeadband;
-    const float excess = log > band ? log - band : (log < -band ? log + band : 0.0f);
+    const float logRatio = std::log(ratio), band = config_.exposureDeadband;
+    const float excess = logRatio > band ? logRatio - band : (logRatio < -band ? logRatio + band : 0.0f);
     if (excess != 0.0f) pyramid_.scale(std::exp(-excess));
 }
 

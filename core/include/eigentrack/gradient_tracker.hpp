@@ -315,9 +315,10 @@ private:
     void selectFeatures();
     void solveLevel(int level, int iterations, const Pose &predicted, TrackResult &result);
     int buildImageRows(int level, float &sigmaOut);
+    // Divides the pyramid by the frame's exposure beyond the dead band.
+    void compensateExposure(TrackResult &result);
     // The brightness the two brightness terms compare at level-0 point uv
     // on level k, and its gradient in level-k pixels (bandPass applied).
-    void compensateExposure(TrackResult &result);
     bool sampleBrightness(int level, const Eigen::Vector2d &uv, float &value, float &gx, float &gy) const;
     int pyramidBuildLevels() const;
     int buildContourRows(int level);
