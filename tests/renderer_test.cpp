@@ -303,6 +303,32 @@ TEST(Renderer, ContrastAndBlur)
     EXPECT_NEAR(blurredMean / plain.size(), mean / plain.size(), 0.5);
 }
 
+TEST(Renderer, ExposureDriftScalesEveryPixelByTheFramesGain)
+{
+    const Skeleton skeleton = oneJoint();
+    RenderOptions options = noiseless();
+    std::vector<std::uint8_t> plain, drifted;
+    const Pose pose = Pose::rest(skeleton);
+    Renderer(skeleton, shapeOf({kHorizontal}), lookingAlongMinusZ(), options).render(pose, 25, plain);
+    options.exposureDrift = 0.2;
+    options.exposurePeriodFrames = 100;
+    const Renderer renderer(skeleton, shapeOf({kHorizontal}), lookingAlongMinusZ(), options);
+    // A quarter period in: the gain is at its top, 1.2, body and background alike.
+    renderer.render(pose, 25, drifted);
+    int compared = 0;
+    for (std::size_t i = 0; i < plain.size(); ++i) {
+        if (plain[i] > 200) continue;  // 1.2 × it would clip
+        EXPECT_NEAR(drifted[i], 1.2 * plain[i], 1.0) << "pixel " << i;
+        ++compared;
+    }
+    EXPECT_GT(compared, static_cast<int>(plain.size()) / 2);
+    // At frame 0 (and every whole period) the gain is 1: the plain frame.
+    std::vector<std::uint8_t> again, plainAgain;
+    renderer.render(pose, 0, again);
+    Renderer(skeleton, shapeOf({kHorizontal}), lookingAlongMinusZ(), noiseless()).render(pose, 0, plainAgain);
+    EXPECT_EQ(again, plainAgain);
+}
+
 TEST(Renderer, CmuFrameSilhouetteIsWhereTheSkeletonProjects)
 {
     host::Motion motion = host::loadMotion(test::dataPath("cmu/131_01.bvh"));
