@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstring>
 #include <functional>
+#include <initializer_list>
 #include <memory>
 #include <random>
 #include <string>
@@ -415,23 +416,21 @@ TEST(TrackerClip, ABandPassOrAnExposureDeadBandOutOfRangeIsRefused)
     still.frames.resize(1);
     Scene scene;
     ASSERT_NO_FATAL_FAILURE(makeScene(still, host::FramingOptions(), scene));
-    for (float bad : {-0.1f, 1.5f, std::nanf("")}) {
-        TrackerConfig config;
-        config.bandPass = bad;
-        const Status st =
-            scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
-        ASSERT_FALSE(st.isOk()) << bad;
-        EXPECT_EQ(st.code(), -ERANGE);
-        EXPECT_NE(std::strstr(st.message(), "bandPass"), nullptr) << st.message();
-    }
-    for (float bad : {-0.01f, 0.6f, std::nanf("")}) {
-        TrackerConfig config;
-        config.exposureDeadband = bad;
-        const Status st =
-            scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
-        ASSERT_FALSE(st.isOk()) << bad;
-        EXPECT_NE(std::strstr(st.message(), "exposureDeadband"), nullptr) << st.message();
-    }
+    // Each value of the setting must be refused with ERANGE and its name.
+    const auto expectRefused = [&](const char *name, float TrackerConfig::*setting,
+                                   std::initializer_list<float> values) {
+        for (float bad : values) {
+            TrackerConfig config;
+            config.*setting = bad;
+            const Status st =
+                scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
+            ASSERT_FALSE(st.isOk()) << name << " = " << bad;
+            EXPECT_EQ(st.code(), -ERANGE);
+            EXPECT_NE(std::strstr(st.message(), name), nullptr) << st.message();
+        }
+    };
+    expectRefused("bandPass", &TrackerConfig::bandPass, {-0.1f, 1.5f, std::nanf("")});
+    expectRefused("exposureDeadband", &TrackerConfig::exposureDeadband, {-0.01f, 0.6f, std::nanf("")});
 }
 
 // ---------------------------------------------------------------------------
