@@ -410,7 +410,7 @@ TEST(TrackerClip, ExposureThatDriftsIsMeasuredAndTakenOut)
     EXPECT_GT(uncompensated.mpjpeMm.mean, 1.3 * compensated.mpjpeMm.mean);
 }
 
-TEST(TrackerClip, ABandPassOrAnExposureDeadBandOutOfRangeIsRefused)
+TEST(TrackerClip, ABandPassAnExposureDeadBandOrABalanceOutOfRangeIsRefused)
 {
     host::Motion still = cmuWalk();
     still.frames.resize(1);
@@ -431,6 +431,9 @@ TEST(TrackerClip, ABandPassOrAnExposureDeadBandOutOfRangeIsRefused)
     };
     expectRefused("bandPass", &TrackerConfig::bandPass, {-0.1f, 1.5f, std::nanf("")});
     expectRefused("exposureDeadband", &TrackerConfig::exposureDeadband, {-0.01f, 0.6f, std::nanf("")});
+    expectRefused("balanceWeight", &TrackerConfig::balanceWeight, {-1.0f, 2000.0f, std::nanf("")});
+    expectRefused("balanceDeadZone", &TrackerConfig::balanceDeadZone, {-0.01f, 1.5f, std::nanf("")});
+    expectRefused("balanceContactFraction", &TrackerConfig::balanceContactFraction, {0.0f, 0.6f, std::nanf("")});
 }
 
 // ---------------------------------------------------------------------------

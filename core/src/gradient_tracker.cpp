@@ -1,5 +1,7 @@
 #include "eigentrack/gradient_tracker.hpp"
 
+#include "eigentrack/balance.hpp"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -21,27 +23,6 @@ float medianOf(float *values, int n)
 // round(fromLevel(x, level)) in integers, so no float rounding near a border.
 constexpr int levelZeroPixel(int x, int level) { return (x << level) + ((1 << level) >> 1); }
 
-// The world centre and the height of the bottom of every capsule end sphere
-// (a, then b, of each capsule); the index of the lowest, −1 when there is
-// none. A capsule on no joint gets HUGE_VAL.
-int placeEndSpheres(const BodyShape &shape, const WorldPose &world, Eigen::Vector3d *centres, double *bottoms)
-{
-    int lowest = -1;
-    for (int c = 0; c < shape.count; ++c) {
-        const Capsule &capsule = shape.capsules[c];
-        for (int e = 0; e < 2; ++e) {
-            const int i = 2 * c + e;
-            bottoms[i] = HUGE_VAL;
-            centres[i].setZero();
-            if (capsule.joint < 0) continue;
-            centres[i] = world.joint[capsule.joint].apply(e ? capsule.b : capsule.a);
-            bottoms[i] = centres[i].y() - capsule.radius;
-            if (lowest < 0 || bottoms[i] < bottoms[lowest]) lowest = i;
-        }
-    }
-    return lowest;
-}
-
 }  // namespace
 
 int pyramidLevelsFor(int imageWidth)
@@ -62,6 +43,7 @@ TrackerConfig TrackerConfig::paper()
     c.useExposureCompensation = false;
     c.depthRelease = 0.0f;
     c.groundDepthWeight = 0.0f;
+    c.balanceWeight = 0.0f;
     c.loss = RobustLoss::None;
     return c;
 }
@@ -78,6 +60,15 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     if (!(config.exposureDeadband >= 0.0f && config.exposureDeadband <= 0.5f))
         return Status::error(ERANGE, "tracker exposureDeadband = %g outside 0..0.5",
                              static_cast<double>(config.exposureDeadband));
+    if (!(config.balanceWeight >= 0.0f && config.balanceWeight <= 1000.0f))
+        return Status::error(ERANGE, "tracker balanceWeight = %g outside 0..1000",
+                             static_cast<double>(config.balanceWeight));
+    if (!(config.balanceDeadZone >= 0.0f && config.balanceDeadZone <= 1.0f))
+        return Status::error(ERANGE, "tracker balanceDeadZone = %g outside 0..1",
+                             static_cast<double>(config.balanceDeadZone));
+    if (!(config.balanceContactFraction > 0.0f && config.balanceContactFraction <= 0.5f))
+        return Status::error(ERANGE, "tracker balanceContactFraction = %g outside (0, 0.5]",
+                             static_cast<double>(config.balanceContactFraction));
     if (config.maxFeatures < 1 || config.maxFeatures > kMaxFeaturePoints)
         return Status::error(ERANGE, "tracker maxFeatures = %d outside 1..kMaxFeaturePoints = %d", config.maxFeatures,
                              kMaxFeaturePoints);
@@ -184,6 +175,10 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
         const int lowest = placeEndSpheres(shape_, world_, ends, bottoms);
         floorHeight_ = lowest >= 0 ? bottoms[lowest] : 0.0;
         floorKnown_ = true;
+        Balance m;
+        balanceKnown_ = lowest >= 0 && measureBalance(shape_, world_, camera_, ends, bottoms, floorHeight_,
+                                                      config_.balanceContactFraction * bodyHeight_, m);
+        balanceOffset_ = balanceKnown_ ? m.offset : 0.0;
     }
     ET_TRY(background_.reset(camera_.width, camera_.height));
     rasterizeBodyMask(body_, config_.initialBackgroundMarginPx, mask_.view());
@@ -742,6 +737,35 @@ int GradientTracker::buildFloorRows(int level, const Eigen::Vector3d *ends, cons
     return rows;
 }
 
+void GradientTracker::addBalanceRow(int level, const Eigen::Vector3d *ends, const double *bottoms)
+{
+    Balance m;
+    if (!balanceKnown_ ||
+        !measureBalance(shape_, world_, camera_, ends, bottoms, floorHeight_,
+                        config_.balanceContactFraction * bodyHeight_, m))
+        return;
+    // Where the person stood in the initial pose is their balance on this
+    // model's feet (the capsules' toes reach further than the heels).
+    const double offset = m.offset - balanceOffset_;
+    const double dead = config_.balanceDeadZone * bodyHeight_;
+    if (std::fabs(offset) <= dead) return;
+    const Eigen::Vector3d comCamera = camera_.toCamera(m.com);
+    if (comCamera.z() <= 1e-6) return;
+    // In level-k pixels at the centre's depth, weighed like the floor rows.
+    const double pxPerUnit = camera_.fx / comCamera.z() / (1 << level);
+    const float residual = static_cast<float>((offset - std::copysign(dead, offset)) * pxPerUnit);
+    const float sigma = std::max(config_.minSigmaEdgePx,
+                                 static_cast<float>(config_.floorContactSigma * bodyHeight_ * pxPerUnit));
+    const float scale = config_.silhouetteEquivalentGradient;
+    const double w = config_.balanceWeight * scale * scale * robustWeight(residual, sigma) * pxPerUnit * pxPerUnit;
+    // The row couples every joint that moves a capsule, so it goes into A
+    // and b directly rather than through a joint's moments.
+    PoseVector g;
+    balanceGradient(skeleton_, layout_, shape_, world_, ends, m, g);
+    A_.noalias() += w * g * g.transpose();
+    b_.noalias() -= (w * residual / pxPerUnit) * g;
+}
+
 double GradientTracker::coveredEdge(int u, int v) const
 {
     // The foreground's lowest pixel v says where the edge is to a pixel; the
@@ -1042,8 +1066,10 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         const bool groundMeasure = level == 0 && it == 0 && config_.groundDepthWeight > 0;
         Eigen::Vector3d ends[2 * kMaxCapsules];
         double bottoms[2 * kMaxCapsules];
-        const int lowest =
-            config_.useFloorContact || groundMeasure ? placeEndSpheres(shape_, world_, ends, bottoms) : -1;
+        const bool balance = config_.balanceWeight > 0;
+        const int lowest = config_.useFloorContact || groundMeasure || balance
+                               ? placeEndSpheres(shape_, world_, ends, bottoms)
+                               : -1;
         buildFloorRows(level, ends, bottoms, lowest);
         if (groundMeasure) measureGround(ends, bottoms, lowest);
         if (level != 0) groundActive_ = false;
@@ -1051,6 +1077,7 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
         trunkInfo_.setZero();
         trunkRhs_.setZero();
         flushMoments();
+        if (balance && lowest >= 0) addBalanceRow(level, ends, bottoms);
         if (trunkMoments_) updateDepthAsk();
         trunkMoments_ = false;
         if (level == 0) {

@@ -68,8 +68,8 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
 // One log line, through the core's JSON writer. "observed" and "completed"
 // list the joints solved from the image and the ones filled in by the
 // completion (docs/tracker.md, "The log"); the overlay colours by them.
-std::string jsonLine(const Skeleton &skeleton, const ParameterLayout &layout, const PostureFrame &p, bool completing,
-                     double ms)
+std::string jsonLine(const Skeleton &skeleton, const ParameterLayout &layout, const BodyShape &shape,
+                     const PostureFrame &p, bool completing, double ms)
 {
     const TrackResult &r = p.tracking;
     char buf[8192];
@@ -78,6 +78,19 @@ std::string jsonLine(const Skeleton &skeleton, const ParameterLayout &layout, co
     json.key("frame"), json.integer(r.frame);
     json.key("features"), json.integer(r.features);
     json.key("contour_points"), json.integer(r.contourPoints);
+    // Brightness points per capsule, named by its joint: a limb the tracker
+    // does not follow usually has few or none.
+    int perJoint[kMaxJoints] = {};
+    bool hasCapsule[kMaxJoints] = {};
+    for (int c = 0; c < shape.count; ++c) {
+        perJoint[shape.capsules[c].joint] += r.featuresPerCapsule[c];
+        hasCapsule[shape.capsules[c].joint] = true;
+    }
+    json.key("segment_features");
+    json.beginObject(true);
+    for (int j = 0; j < skeleton.jointCount(); ++j)
+        if (hasCapsule[j]) json.key(skeleton.joint(j).name), json.integer(perJoint[j]);
+    json.endObject();
     json.key("iterations"), json.integer(r.iterations);
     json.key("silhouette_iou"), json.number(r.silhouetteOverlap);
     json.key("residual_grey"), json.number(r.residualGrey);
@@ -227,7 +240,7 @@ int run(const host::CommandLine &cl)
         check(writer.writeFrame(channels.data()));
         if (log) {
             result.tracking.frame = f;
-            std::fprintf(log, "%s\n", jsonLine(skeleton, *layout, result, completing, ms).c_str());
+            std::fprintf(log, "%s\n", jsonLine(skeleton, *layout, shape, result, completing, ms).c_str());
         }
         if (!quiet && (f % 30 == 0 || f + 1 == total))
             std::fprintf(stderr, "\rtrack: frame %d/%d", f + 1, total), std::fflush(stderr);

@@ -148,6 +148,22 @@ struct TrackerConfig {
     // open the cue; at 0.03 it could and did (a standing child waving
     // pulled 8 cm towards the camera, 35 → 89 mm).
     float groundContactFraction = 0.01f;
+    // Balance: a person who stands keeps the centre of mass (the capsules'
+    // volumes) over the feet. Along the floor's share of the optical axis,
+    // the one direction the image barely sees, the horizontal distance from
+    // the centre of mass to the support (the end spheres within
+    // balanceContactFraction of the body height of the floor, fading out at
+    // twice that) is pulled back to balanceDeadZone (fraction of the body
+    // height) when it is beyond, as hard as balanceWeight silhouette-edge
+    // rows of that many pixels at the centre's depth. The offset is taken
+    // relative to the initial pose's (the capsules' toes reach further
+    // than their heels, so "over the feet" is the person's own stance).
+    // The root translation moves both alike, so the row turns the joints:
+    // it keeps a punch or a kick from leaning the model towards the camera
+    // (docs/tracker.md, "Balance"). 0 turns it off; paper() has it off.
+    float balanceWeight = 4.0f;
+    float balanceDeadZone = 0.04f;
+    float balanceContactFraction = 0.02f;
     bool useMotionPrior = true;
     float velocityDamping = 0.6f;  // predicted velocity = damping × last velocity
     float motionPriorWeight = 0.02f;  // relative to the mean information of the image terms
@@ -325,6 +341,9 @@ private:
     int buildAttractionRows(int level);
     // ends, bottoms, lowest: placeEndSpheres of the current pose.
     int buildFloorRows(int level, const Eigen::Vector3d *ends, const double *bottoms, int lowest);
+    // The balance row (see TrackerConfig::balanceWeight), added to A and b
+    // directly: it couples every joint that moves a capsule.
+    void addBalanceRow(int level, const Eigen::Vector3d *ends, const double *bottoms);
     // The displacement along dir (world, horizontal) that puts the end
     // sphere at end (bottom height bottom) where the foreground's bottom
     // edge in its columns meets the floor, and its horizontal distance from
@@ -361,7 +380,9 @@ private:
     bool haveLimits_ = false;
     const PosturePrior *prior_ = nullptr;
     double bodyHeight_ = 0;
-    double floorHeight_ = 0;  // world y of the floor, from the first initial pose after configure()
+    double floorHeight_ = 0;
+    bool balanceKnown_ = false;
+    double balanceOffset_ = 0;  // the initial pose's balance offset (see addBalanceRow)  // world y of the floor, from the first initial pose after configure()
     bool floorKnown_ = false;
     Chain chains_[kMaxJoints];
     SurfaceSample samples_[kMaxSurfaceSamples];
