@@ -63,6 +63,24 @@ bool measure(const Standing &s, const Pose &pose, double contact, Balance &b, Wo
     return measureBalance(s.shape, world, s.camera, ends, bottoms, s.floor, contact, b);
 }
 
+// The first frame's balance, measured with a 2 % contact band, and its gradient.
+struct Measured {
+    Standing s;
+    double contact = 0;
+    Balance balance;
+    WorldPose world;
+    Eigen::Vector3d ends[2 * kMaxCapsules];
+    PoseVector g;
+};
+
+void measureStanding(const std::string &path, Measured &m)
+{
+    ASSERT_NO_FATAL_FAILURE(stand(test::dataPath(path), m.s));
+    m.contact = 0.02 * m.s.height;
+    ASSERT_TRUE(measure(m.s, m.s.pose, m.contact, m.balance, m.world, m.ends));
+    balanceGradient(m.s.reader.skeleton(), m.s.layout, m.s.shape, m.world, m.ends, m.balance, m.g);
+}
+
 }  // namespace
 
 class BalanceGradient : public ::testing::TestWithParam<const char *> {};
@@ -117,47 +135,35 @@ INSTANTIATE_TEST_SUITE_P(BothSkeletons, BalanceGradient,
 
 TEST(Balance, MovingTheWholeBodyLeavesTheOffsetAndItsTranslationColumnsZero)
 {
-    Standing s;
-    ASSERT_NO_FATAL_FAILURE(stand(test::dataPath("bandai/dataset-1_walk_normal_001.bvh"), s));
-    const double contact = 0.02 * s.height;
-    Balance before, after;
-    WorldPose world;
-    Eigen::Vector3d ends[2 * kMaxCapsules];
-    ASSERT_TRUE(measure(s, s.pose, contact, before, world, ends));
-    PoseVector g;
-    balanceGradient(s.reader.skeleton(), s.layout, s.shape, world, ends, before, g);
-    const int to = s.layout.translationOffset();
+    Measured m;
+    ASSERT_NO_FATAL_FAILURE(measureStanding("bandai/dataset-1_walk_normal_001.bvh", m));
+    const int to = m.s.layout.translationOffset();
     ASSERT_GE(to, 0);
-    EXPECT_LT(g.segment<3>(to).norm(), 1e-9);
+    EXPECT_LT(m.g.segment<3>(to).norm(), 1e-9);
     // Sideways along the floor: the feet go too, nothing changes.
-    Pose moved = s.pose;
-    moved.translation[s.layout.rootJoint()] += Eigen::Vector3d(0.3, 0, -0.2) * s.height;
-    ASSERT_TRUE(measure(s, moved, contact, after, world, ends));
-    EXPECT_NEAR(after.offset, before.offset, 1e-9 * s.height);
+    Pose moved = m.s.pose;
+    moved.translation[m.s.layout.rootJoint()] += Eigen::Vector3d(0.3, 0, -0.2) * m.s.height;
+    Balance after;
+    ASSERT_TRUE(measure(m.s, moved, m.contact, after, m.world, m.ends));
+    EXPECT_NEAR(after.offset, m.balance.offset, 1e-9 * m.s.height);
     // Standing, the centre is over the feet: within a foot's length.
-    EXPECT_LT(std::fabs(before.offset), 0.15 * s.height);
+    EXPECT_LT(std::fabs(m.balance.offset), 0.15 * m.s.height);
 }
 
 TEST(Balance, LeaningTowardsTheCameraMovesTheCentreNearer)
 {
-    Standing s;
-    ASSERT_NO_FATAL_FAILURE(stand(test::dataPath("cmu/131_01.bvh"), s));
-    const double contact = 0.02 * s.height;
-    Balance upright, leaning;
-    WorldPose world;
-    Eigen::Vector3d ends[2 * kMaxCapsules];
-    ASSERT_TRUE(measure(s, s.pose, contact, upright, world, ends));
-    PoseVector g;
-    balanceGradient(s.reader.skeleton(), s.layout, s.shape, world, ends, upright, g);
+    Measured m;
+    ASSERT_NO_FATAL_FAILURE(measureStanding("cmu/131_01.bvh", m));
     // A step along −g brings the centre nearer the camera (a smaller depth
     // offset). Linearly by step·|g|; less, as feet that tilt off the floor
     // fade out of the support (the weights the gradient holds).
-    const double step = 0.02;
-    Pose lean = s.pose;
-    applyIncrement(s.layout, PoseVector(-step * g / g.norm()), lean);
-    ASSERT_TRUE(measure(s, lean, contact, leaning, world, ends));
-    EXPECT_LT(leaning.offset - upright.offset, -0.5 * step * g.norm());
-    EXPECT_GT(leaning.offset - upright.offset, -1.2 * step * g.norm());
+    const double step = 0.02, slope = m.g.norm();
+    Pose lean = m.s.pose;
+    applyIncrement(m.s.layout, PoseVector(-step * m.g / slope), lean);
+    Balance leaning;
+    ASSERT_TRUE(measure(m.s, lean, m.contact, leaning, m.world, m.ends));
+    EXPECT_LT(leaning.offset - m.balance.offset, -0.5 * step * slope);
+    EXPECT_GT(leaning.offset - m.balance.offset, -1.2 * step * slope);
 }
 
 TEST(Balance, ABodyOffTheFloorOrACameraLookingStraightDownMeasuresNothing)
