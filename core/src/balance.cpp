@@ -33,13 +33,14 @@ int placeEndSpheres(const BodyShape &shape, const WorldPose &world, Eigen::Vecto
 }
 
 bool measureBalance(const BodyShape &shape, const WorldPose &world, const Camera &camera, const Eigen::Vector3d *ends,
-                    const double *bottoms, double floorHeight, double contactHeight, Balance &out)
+                    const double *bottoms, double floorHeight, double contactHeight, Balance &out,
+                    const bool *counted)
 {
     out = Balance();
     if (contactHeight <= 0) return false;
     Eigen::Vector3d support = Eigen::Vector3d::Zero();
     for (int i = 0; i < 2 * shape.count; ++i) {
-        if (bottoms[i] == HUGE_VAL) continue;
+        if (bottoms[i] == HUGE_VAL || (counted && !counted[i / 2])) continue;
         out.weights[i] = std::clamp(2.0 - (bottoms[i] - floorHeight) / contactHeight, 0.0, 1.0);
         support += out.weights[i] * ends[i];
         out.supportWeight += out.weights[i];
@@ -48,7 +49,7 @@ bool measureBalance(const BodyShape &shape, const WorldPose &world, const Camera
     support /= out.supportWeight;
     for (int c = 0; c < shape.count; ++c) {
         const Capsule &capsule = shape.capsules[c];
-        if (capsule.joint < 0) continue;
+        if (capsule.joint < 0 || (counted && !counted[c])) continue;
         const double r = capsule.radius;
         out.masses[c] = M_PI * r * r * ((capsule.b - capsule.a).norm() + 4.0 / 3.0 * r);
         out.com += out.masses[c] * capsuleCentre(capsule, world);

@@ -742,7 +742,7 @@ void GradientTracker::addBalanceRow(int level, const Eigen::Vector3d *ends, cons
     Balance m;
     if (!balanceKnown_ ||
         !measureBalance(shape_, world_, camera_, ends, bottoms, floorHeight_,
-                        config_.balanceContactFraction * bodyHeight_, m))
+                        config_.balanceContactFraction * bodyHeight_, m, capsuleObserved_))
         return;
     // Where the person stood in the initial pose is their balance on this
     // model's feet (the capsules' toes reach further than the heels).

@@ -31,9 +31,11 @@ struct Balance {
 
 // The support is the end spheres on the floor (y = floorHeight): full
 // weight up to contactHeight above it, none from twice that. False when
-// nothing touches the floor or the camera looks straight down.
+// nothing touches the floor or the camera looks straight down. counted:
+// per capsule, whether its mass and end spheres count (nullptr: all).
 bool measureBalance(const BodyShape &shape, const WorldPose &world, const Camera &camera, const Eigen::Vector3d *ends,
-                    const double *bottoms, double floorHeight, double contactHeight, Balance &out);
+                    const double *bottoms, double floorHeight, double contactHeight, Balance &out,
+                    const bool *counted = nullptr);
 
 // d offset / d θ under the increments of pose.hpp, the support's weights
 // held (they change only where a sphere fades out of contact).

@@ -159,12 +159,12 @@ struct TrackerConfig {
     // relative to the initial pose's (the capsules' toes reach further
     // than their heels, so "over the feet" is the person's own stance).
     // The root translation moves both alike, so the row turns the joints.
-    // Off by default: without completion it keeps a punch or a kick from
-    // leaning the model towards the camera, but with the completion that
-    // the default tracking runs it costs the kick and a walker under
-    // changing light more than it gains (docs/tracker.md, "Balance").
-    // 4 is the measured setting; paper() has it off.
-    float balanceWeight = 0.0f;
+    // Only observed segments count, mass and feet: a completed limb's pose
+    // is a guess, and balancing it turned the observed joints the wrong
+    // way (the kick with completion, 164 → 221 mm). It keeps a walk, a
+    // punch or a kick from leaning the model towards the camera
+    // (docs/tracker.md, "Balance"). 0 turns it off; paper() has it off.
+    float balanceWeight = 4.0f;
     float balanceDeadZone = 0.04f;
     float balanceContactFraction = 0.02f;
     bool useMotionPrior = true;
