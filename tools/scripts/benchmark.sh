@@ -6,7 +6,15 @@
 # markdown table to out/benchmark/results.md.
 #
 #   tools/scripts/benchmark.sh [--out DIR] [--no-build] [--no-robustness]
-#                              [--only NAME] [--keep-videos]
+#                              [--only NAME] [--configs LIST] [--runs N]
+#                              [--keep-videos]
+#
+# --runs N tracks every sequence N times (N ≤ 8), at presmoothing σ 0.70
+# (the default), 0.69, 0.71, 0.72, 0.68, 0.73, 0.67, 0.74, and reports the
+# mean over the runs with their range: the tracker is chaotic, and one run
+# cannot tell a 10 % change from chance. --configs picks configurations
+# (default, no-limits, no-texture, no-balance, paper, band-pass;
+# comma-separated).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -15,6 +23,8 @@ build_tracker=1
 robustness=1
 only=""
 keep_videos=0
+runs=1
+only_configs=""
 while [ $# -gt 0 ]; do
     case "$1" in
         --out) out="$2"; shift 2 ;;
@@ -22,10 +32,15 @@ while [ $# -gt 0 ]; do
         --no-robustness) robustness=0; shift ;;
         --only) only="$2"; shift 2 ;;
         --keep-videos) keep_videos=1; shift ;;
-        -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+        --runs) runs="$2"; shift 2 ;;
+        --configs) only_configs="$2"; shift 2 ;;
+        -h|--help) sed -n '2,17p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
         *) echo "benchmark: unknown option '$1' (see --help)" >&2; exit 2 ;;
     esac
 done
+
+if ! [[ "$runs" =~ ^[1-8]$ ]]; then echo "benchmark: --runs $runs: give 1 to 8" >&2; exit 2; fi
+sigmas=(0.70 0.69 0.71 0.72 0.68 0.73 0.67 0.74)
 
 # The release build: reuse it when it exists (rebuilding only the command,
 # so that the numbers are those of the tracker in the work tree), else
@@ -120,8 +135,18 @@ track_timeout=600
 # no-limits: the default as the interface's bare command runs it, without
 # --limits-from (docs/tracker.md, "What the limits are worth"). band-pass: the
 # brightness terms on a difference of Gaussians (docs/tracker.md, "Band-pass
-# brightness"), off by default.
-configs=("default|" "no-limits|" "no-texture|--no-texture" "paper|--config paper" "band-pass|--set band_pass=1")
+# brightness"), off by default. no-balance: without the balance term
+# (docs/tracker.md, "Balance").
+configs=("default|" "no-limits|" "no-texture|--no-texture" "no-balance|--set balance_weight=0" "paper|--config paper"
+    "band-pass|--set band_pass=1")
+if [ -n "$only_configs" ]; then
+    chosen=()
+    for entry in "${configs[@]}"; do
+        if [[ ",$only_configs," == *",${entry%%|*},"* ]]; then chosen+=("$entry"); fi
+    done
+    if [ ${#chosen[@]} -eq 0 ]; then echo "benchmark: --configs $only_configs names no configuration" >&2; exit 2; fi
+    configs=("${chosen[@]}")
+fi
 
 # number: the first match of a sed expression in a file, or "-".
 extract() { sed -n "$1" "$2" | head -n 1 | grep . || echo "-"; }
@@ -156,33 +181,54 @@ run_sequence() {
     for entry in "${configs[@]}"; do
         name="${entry%%|*}"
         flags="${entry#*|}"
-        local tracked="$dir/tracked-$name.bvh" summary="$dir/eval-$name.json" log="$dir/track-$name.log"
         local run_limits=("${limits[@]}")
         if [ "$name" = no-limits ]; then run_limits=(); fi
-        # shellcheck disable=SC2086
-        if ! timeout "$track_timeout" "$bin" track --sequence "$dir" --out "$tracked" --log "$dir/track-$name.jsonl" --quiet \
-            $flags ${run_limits[@]+"${run_limits[@]}"} "${basis[@]}" >"$log" 2>&1 ||
-            ! "$bin" eval --sequence "$dir" --tracked "$tracked" --json "$summary" >"$dir/eval-$name.log" 2>&1; then
-            echo "benchmark: $label $resolution $name: FAILED (see $dir/*-$name.log)" >&2
-            echo "| $label |${variant:+ $variant |} $resolution | $name | $frames | failed | | | |" >>"$rows"
+        # Run 1 at the default σ keeps the files of a single run's names.
+        local r means=() p95s=() ms="" losses="" failed=0
+        for ((r = 1; r <= runs; r++)); do
+            local suffix="" sigma_flag=()
+            if [ "$r" -gt 1 ]; then suffix="-r$r"; sigma_flag=(--set "presmooth_sigma=${sigmas[r - 1]}"); fi
+            local tracked="$dir/tracked-$name$suffix.bvh" summary="$dir/eval-$name$suffix.json"
+            local log="$dir/track-$name$suffix.log"
+            # shellcheck disable=SC2086
+            if ! timeout "$track_timeout" "$bin" track --sequence "$dir" --out "$tracked" --log "$dir/track-$name$suffix.jsonl" \
+                --quiet $flags ${sigma_flag[@]+"${sigma_flag[@]}"} ${run_limits[@]+"${run_limits[@]}"} "${basis[@]}" >"$log" 2>&1 ||
+                ! "$bin" eval --sequence "$dir" --tracked "$tracked" --json "$summary" >"$dir/eval-$name$suffix.log" 2>&1; then
+                echo "benchmark: $label $resolution $name run $r: FAILED (see $dir/*-$name$suffix.log)" >&2
+                failed=1
+                break
+            fi
+            local mean p95
+            mean=$(extract 's/.*"mpjpe_mm": {"mean": \([^,]*\),.*/\1/p' "$summary")
+            p95=$(extract 's/.*"mpjpe_mm": {.*"p95": \([^,]*\),.*/\1/p' "$summary")
+            if ! [[ "$mean" =~ ^[0-9.]+$ && "$p95" =~ ^[0-9.]+$ ]]; then
+                echo "benchmark: $label $resolution $name run $r: no MPJPE in $summary" >&2
+                failed=1
+                break
+            fi
+            means+=("$mean")
+            p95s+=("$p95")
+            if [ "$r" = 1 ]; then
+                ms=$(extract 's/^tracked .* median \([0-9.]*\) ms.*/\1/p' "$log")
+                losses=$(extract 's/.*; \([0-9]*\) loss events.*/\1/p' "$log")
+            fi
+        done
+        if [ "$failed" = 1 ]; then
+            echo "| $label |${variant:+ $variant |} $resolution | $name | $frames | failed | | | | |" >>"$rows"
             failures=$((failures + 1))
             continue
         fi
-        local mean p95 ms losses
-        mean=$(extract 's/.*"mpjpe_mm": {"mean": \([^,]*\),.*/\1/p' "$summary")
-        p95=$(extract 's/.*"mpjpe_mm": {.*"p95": \([^,]*\),.*/\1/p' "$summary")
-        ms=$(extract 's/^tracked .* median \([0-9.]*\) ms.*/\1/p' "$log")
-        losses=$(extract 's/.*; \([0-9]*\) loss events.*/\1/p' "$log")
-        if ! [[ "$mean" =~ ^[0-9.]+$ && "$p95" =~ ^[0-9.]+$ ]]; then
-            echo "benchmark: $label $resolution $name: no MPJPE in $summary" >&2
-            echo "| $label |${variant:+ $variant |} $resolution | $name | $frames | $mean | $p95 | $ms | $losses |" >>"$rows"
-            failures=$((failures + 1))
-            continue
-        fi
-        printf '| %s |%s %s | %s | %s (%s s) | %.1f | %.1f | %s | %s |\n' "$label" "${variant:+ $variant |}" \
-            "$resolution" "$name" "$frames" "$seconds" "$mean" "$p95" "$ms" "$losses" >>"$rows"
-        printf 'benchmark: %-13s %-18s %-8s %-10s MPJPE %7.1f mm (p95 %7.1f), %s ms/frame\n' "$label" "$variant" \
-            "$resolution" "$name" "$mean" "$p95" "$ms" >&2
+        local summary_line
+        summary_line=$(for ((r = 0; r < ${#means[@]}; r++)); do echo "${means[r]} ${p95s[r]}"; done |
+            awk '{ m += $1; p += $2; if (NR == 1 || $1 < lo) lo = $1; if (NR == 1 || $1 > hi) hi = $1 }
+                 END { printf "%.1f %.1f %.0f–%.0f", m / NR, p / NR, lo, hi }')
+        local mean_all p95_all range
+        read -r mean_all p95_all range <<<"$summary_line"
+        if [ "$runs" = 1 ]; then range="1"; else range="$runs: $range"; fi
+        printf '| %s |%s %s | %s | %s (%s s) | %s | %s | %s | %s | %s |\n' "$label" "${variant:+ $variant |}" \
+            "$resolution" "$name" "$frames" "$seconds" "$mean_all" "$p95_all" "$range" "$ms" "$losses" >>"$rows"
+        printf 'benchmark: %-13s %-18s %-8s %-10s MPJPE %7.1f mm (p95 %7.1f; runs %s), %s ms/frame\n' "$label" "$variant" \
+            "$resolution" "$name" "$mean_all" "$p95_all" "$range" "$ms" >&2
     done
     if [ "$keep_videos" = 0 ]; then rm -f "$dir/video.y4m"; fi
 }
@@ -208,8 +254,8 @@ done
 elapsed=$((SECONDS - started))
 commit=$(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown)
 if [ -n "$(git -C "$root" status --porcelain -- core tools 2>/dev/null)" ]; then commit="$commit + uncommitted changes"; fi
-columns='resolution | config | frames | MPJPE mean (mm) | MPJPE p95 (mm) | median ms/frame | loss events |'
-rule='| --- | --- | --- | --- | --- | --- | --- |'
+columns='resolution | config | frames | MPJPE mean (mm) | MPJPE p95 (mm) | runs (range of the means, mm) | median ms/frame | loss events |'
+rule='| --- | --- | --- | --- | --- | --- | --- | --- |'
 {
     echo "# Tracker accuracy benchmark"
     echo
