@@ -5,20 +5,29 @@
 # completion, with the default and with the per-frame regularised
 # completion, and scored against occlusion.json.
 #
-#   tools/scripts/occlusion-benchmark.sh [--out DIR] [--only NAME] [--no-build]
+#   tools/scripts/occlusion-benchmark.sh [--out DIR] [--only NAME] [--no-build] [--runs N]
+#
+# --runs N (1-8) tracks everything N times, at presmoothing σ 0.70 (the
+# default), 0.69, 0.71, 0.72, 0.68, 0.73, 0.67, 0.74, and reports the means
+# with the range of the hidden MPJPE: one run of this chaotic tracker moves
+# by a third either way (docs/occlusion-benchmark.md).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 out="$root/out/occlusion-benchmark"
 only=""
 build_first=1
+runs=1
 while [ $# -gt 0 ]; do
     case "$1" in
     --out) out=$2; shift 2 ;;
     --only) only=$2; shift 2 ;;
     --no-build) build_first=0; shift ;;
+    --runs) runs=$2; shift 2 ;;
     *) echo "occlusion-benchmark: unknown option $1" >&2; exit 2 ;;
     esac
 done
+if ! [[ "$runs" =~ ^[1-8]$ ]]; then echo "occlusion-benchmark: --runs $runs: give 1 to 8" >&2; exit 2; fi
+sigmas=(0.70 0.69 0.71 0.72 0.68 0.73 0.67 0.74)
 build=${EIGENTRACK_BUILD:-$root/build/release}
 if [ ! -x "$build/tools/eigentrack" ]; then
     EIGENTRACK_BUILD=$build source "$root/tools/scripts/setup.sh"
@@ -93,23 +102,43 @@ for scenario in "${scenarios[@]}"; do
     # is the sequence itself.)
     logged "$out/$name-clean-render.log" "$bin" render --motion "$bandai/$clip" --out "$clean" \
         --camera "$seq/camera.json" --seconds 0
-    logged "$out/$name-clean-track.log" "$bin" track --sequence "$clean" --basis "$basis" --out "$clean/tracked.bvh" --quiet
-    clean_visible=$("$bin" eval --sequence "$clean" --tracked "$clean/tracked.bvh" \
-        --occlusion "$seq/occlusion.json" --hidden-why "$reasons" | awk '/^visible/ {print $5}')
-    for config in "${configs[@]}"; do
-        # shellcheck disable=SC2046
-        logged "$out/$name-track-$config.log" "$bin" track --sequence "$seq" --basis "$basis" \
-            $(config_options "$config") --out "$seq/tracked-$config.bvh" --log "$seq/track-$config.jsonl" --quiet
-        "$bin" eval --sequence "$seq" --tracked "$seq/tracked-$config.bvh" --occlusion "$seq/occlusion.json" \
-            --hidden-why "$reasons" --decisions "$seq/track-$config.jsonl" >"$seq/eval-$config.txt"
-        e="$seq/eval-$config.txt"
-        all=$(awk '/^MPJPE/ {print $3}' "$e")
-        hidden=$(awk '/^hidden/ {print $5}' "$e")
-        visible=$(awk '/^visible/ {print $5}' "$e")
-        reacquired=$(awk '/^reacquired/ {print $2 " of " $4}' "$e")
-        times=$(awk '/^reacquired/ {print $10 " / " $13}' "$e")
-        agreement=$(awk '/^decisions/ {print $2}' "$e")
-        row "$name" "$config" "$hidden" "$all" "$visible" "$clean_visible" "$reacquired" "$times" "$agreement" >>"$results"
+    # Per run, one line per configuration: hidden all visible agreement.
+    declare -A got=()
+    clean_sum=0
+    for ((r = 1; r <= runs; r++)); do
+        sigma=()
+        suffix=""
+        if [ "$r" -gt 1 ]; then sigma=(--set "presmooth_sigma=${sigmas[r - 1]}"); suffix="-r$r"; fi
+        logged "$out/$name-clean-track$suffix.log" "$bin" track --sequence "$clean" --basis "$basis" \
+            --out "$clean/tracked$suffix.bvh" --quiet ${sigma[@]+"${sigma[@]}"}
+        clean_visible=$("$bin" eval --sequence "$clean" --tracked "$clean/tracked$suffix.bvh" \
+            --occlusion "$seq/occlusion.json" --hidden-why "$reasons" | awk '/^visible/ {print $5}')
+        clean_sum=$(awk -v a="$clean_sum" -v b="$clean_visible" 'BEGIN { print a + b }')
+        for config in "${configs[@]}"; do
+            # shellcheck disable=SC2046
+            logged "$out/$name-track-$config$suffix.log" "$bin" track --sequence "$seq" --basis "$basis" \
+                $(config_options "$config") ${sigma[@]+"${sigma[@]}"} --out "$seq/tracked-$config$suffix.bvh" \
+                --log "$seq/track-$config$suffix.jsonl" --quiet
+            e="$seq/eval-$config$suffix.txt"
+            "$bin" eval --sequence "$seq" --tracked "$seq/tracked-$config$suffix.bvh" --occlusion "$seq/occlusion.json" \
+                --hidden-why "$reasons" --decisions "$seq/track-$config$suffix.jsonl" >"$e"
+            got[$config]+="$(awk '/^hidden/ {h = $5} /^MPJPE/ {a = $3} /^visible/ {v = $5} /^decisions/ {d = $2}
+                                 END { sub("%", "", d); print h, a, v, d }' "$e")"$'\n'
+            if [ "$r" = 1 ]; then
+                got[$config-reacquired]=$(awk '/^reacquired/ {print $2 " of " $4}' "$e")
+                got[$config-times]=$(awk '/^reacquired/ {print $10 " / " $13}' "$e")
+            fi
+        done
     done
+    clean_visible=$(awk -v a="$clean_sum" -v n="$runs" 'BEGIN { printf "%.2f", a / n }')
+    for config in "${configs[@]}"; do
+        read -r hidden all visible agreement range < <(printf '%s' "${got[$config]}" | awk '
+            NF { h += $1; a += $2; v += $3; d += $4; n++; if (n == 1 || $1 < lo) lo = $1; if (n == 1 || $1 > hi) hi = $1 }
+            END { printf "%.2f %.2f %.2f %.1f%% %.0f–%.0f\n", h / n, a / n, v / n, d / n, lo, hi }')
+        if [ "$runs" -gt 1 ]; then hidden="$hidden ($runs: $range)"; fi
+        row "$name" "$config" "$hidden" "$all" "$visible" "$clean_visible" "${got[$config-reacquired]}" \
+            "${got[$config-times]}" "$agreement" >>"$results"
+    done
+    unset got
 done
 cat "$results"
