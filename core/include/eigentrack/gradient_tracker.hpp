@@ -159,12 +159,13 @@ struct TrackerConfig {
     // relative to the initial pose's (the capsules' toes reach further
     // than their heels, so "over the feet" is the person's own stance).
     // The root translation moves both alike, so the row turns the joints.
-    // Only observed segments count, mass and feet: a completed limb's pose
-    // is a guess, and balancing it turned the observed joints the wrong
-    // way (the kick with completion, 164 → 221 mm). It keeps a walk, a
-    // punch or a kick from leaning the model towards the camera
-    // (docs/tracker.md, "Balance"). 0 turns it off; paper() has it off.
-    float balanceWeight = 4.0f;
+    // Only observed segments count, mass and feet (a completed limb's pose
+    // is a guess), and it lets go while the root moves steadily (a walker's
+    // centre swings ahead of the feet every step). Off by default: it
+    // helps the in-place motions and a walker crossing the image, but
+    // costs a walker coming towards the camera (docs/tracker.md, "Balance").
+    // 4 is the measured setting; paper() has it off.
+    float balanceWeight = 0.0f;
     float balanceDeadZone = 0.04f;
     float balanceContactFraction = 0.02f;
     bool useMotionPrior = true;

@@ -49,7 +49,7 @@ struct DaemonConfig {
         char fixed[kMaxConfigString] = {};  // comma-separated joints kept at the initial pose
         bool recoverOnLoss = false;
         double bandPass = 0.0;  // TrackerConfig::bandPass: 1 for a scene whose light changes
-        double balanceWeight = -1.0;  // TrackerConfig::balanceWeight; −1: the preset's (default 4, paper 0)
+        double balanceWeight = -1.0;  // TrackerConfig::balanceWeight; −1: the preset's (0)
     } tracker;
     struct Output {
         char json[kMaxConfigString] = "-";  // "-": standard output; "": none
