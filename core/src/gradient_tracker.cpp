@@ -739,6 +739,11 @@ int GradientTracker::buildFloorRows(int level, const Eigen::Vector3d *ends, cons
 
 void GradientTracker::addBalanceRow(int level, const Eigen::Vector3d *ends, const double *bottoms)
 {
+    // A walker's centre swings ahead of and behind the feet every step, by
+    // more than the dead zone: while the root moves steadily, the term
+    // lets go (steadyMotion_, the prediction's gate).
+    const double standing = 1.0 - std::clamp(steadyMotion_, 0.0, 1.0);
+    if (standing <= 0) return;
     Balance m;
     if (!balanceKnown_ ||
         !measureBalance(shape_, world_, camera_, ends, bottoms, floorHeight_,
@@ -757,11 +762,6 @@ void GradientTracker::addBalanceRow(int level, const Eigen::Vector3d *ends, cons
     const float sigma = std::max(config_.minSigmaEdgePx,
                                  static_cast<float>(config_.floorContactSigma * bodyHeight_ * pxPerUnit));
     const float scale = config_.silhouetteEquivalentGradient;
-    // A walker's centre swings ahead of and behind the feet every step, by
-    // more than the dead zone: while the root moves steadily, the term
-    // lets go (steadyMotion_, the prediction's gate).
-    const double standing = 1.0 - std::clamp(steadyMotion_, 0.0, 1.0);
-    if (standing <= 0) return;
     const double w = standing * config_.balanceWeight * scale * scale * robustWeight(residual, sigma) * pxPerUnit *
                      pxPerUnit;
     // The row couples every joint that moves a capsule, so it goes into A

@@ -83,8 +83,10 @@ std::string jsonLine(const Skeleton &skeleton, const ParameterLayout &layout, co
     int perJoint[kMaxJoints] = {};
     bool hasCapsule[kMaxJoints] = {};
     for (int c = 0; c < shape.count; ++c) {
-        perJoint[shape.capsules[c].joint] += r.featuresPerCapsule[c];
-        hasCapsule[shape.capsules[c].joint] = true;
+        const int joint = shape.capsules[c].joint;
+        if (joint < 0) continue;  // a capsule on no joint has no points
+        perJoint[joint] += r.featuresPerCapsule[c];
+        hasCapsule[joint] = true;
     }
     json.key("segment_features");
     json.beginObject(true);
