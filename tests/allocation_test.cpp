@@ -126,6 +126,7 @@ struct TrackingTotals {
     long features = 0;
     long contourPoints = 0;
     long iterations = 0;
+    int reacquired = 0;
 };
 
 class TrackerAllocation : public ::testing::Test {
@@ -168,6 +169,7 @@ protected:
             totals.features += result.features;
             totals.contourPoints += result.contourPoints;
             totals.iterations += result.iterations;
+            totals.reacquired += result.reacquired;
         }
         totals.allocations = window.stop();
         return totals;
@@ -204,6 +206,39 @@ TEST_F(TrackerAllocation, DefaultConfigurationWithJointLimitsAllocatesNothingPer
     const JointLimits limits =
         host::learnJointLimits(clip_->motion.skeleton, {test::dataPath("cmu/131_02.bvh")}, 10 * M_PI / 180);
     expectNoAllocation(trackCounting(TrackerConfig(), &limits));
+}
+
+// Re-acquisition tried on every frame of a clip whose person jumps 0.8 m
+// sideways at frame 50: its blobs, candidate poses and solves, and the move
+// it takes, stay off the heap too.
+TEST(ReacquisitionAllocation, TriedOnEveryFrameAndTakenAfterAJumpAllocatesNothing)
+{
+    const test::RenderedClip clip =
+        test::renderClip(test::dataPath("cmu/131_01.bvh"), 30, 101, 320, 240, 50, 800.0);
+    Expected<ParameterLayout> layout = ParameterLayout::create(clip.motion.skeleton);
+    ASSERT_TRUE(layout.isOk()) << layout.status().message();
+    TrackerConfig config;
+    config.reacquireInterval = 1;
+    config.reacquireOverlap = 1.0f;
+    Status st = gTracker.configure(clip.motion.skeleton, clip.shape, *layout, clip.camera, config, nullptr);
+    ASSERT_TRUE(st.isOk()) << st.message();
+    st = gTracker.initialize(clip.frame(0), clip.truth(0));
+    ASSERT_TRUE(st.isOk()) << st.message();
+    int taken = 0;
+    CountingWindow window;
+    for (int f = 1; f < clip.frameCount(); ++f) {
+        TrackResult result;
+        st = gTracker.track(clip.frame(f), result);
+        if (!st.isOk()) break;
+        taken += result.reacquired;
+    }
+    const AllocationCounts counts = window.stop();
+    ASSERT_TRUE(st.isOk()) << st.message();
+    std::printf("100 frames, re-acquisition tried on each: taken %d times; %ld operator new, %ld malloc-family\n",
+                taken, counts.news, counts.mallocs);
+    EXPECT_GT(taken, 0);
+    EXPECT_EQ(counts.news, 0) << firstAllocation();
+    EXPECT_EQ(counts.mallocs, 0) << firstAllocation();
 }
 
 TEST_F(TrackerAllocation, PaperConfigurationAllocatesNothingPerFrame)

@@ -434,6 +434,95 @@ TEST(TrackerClip, ABandPassAnExposureDeadBandOrABalanceOutOfRangeIsRefused)
     expectRefused("balanceWeight", &TrackerConfig::balanceWeight, {-1.0f, 2000.0f, std::nanf("")});
     expectRefused("balanceDeadZone", &TrackerConfig::balanceDeadZone, {-0.01f, 1.5f, std::nanf("")});
     expectRefused("balanceContactFraction", &TrackerConfig::balanceContactFraction, {0.0f, 0.6f, std::nanf("")});
+    expectRefused("reacquireOverlap", &TrackerConfig::reacquireOverlap, {-0.1f, 1.5f, std::nanf("")});
+    expectRefused("reacquireGain", &TrackerConfig::reacquireGain, {0.0f, 1.5f, std::nanf("")});
+    for (int bad : {-1, 1001}) {
+        TrackerConfig config;
+        config.reacquireInterval = bad;
+        const Status st =
+            scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
+        ASSERT_FALSE(st.isOk()) << "reacquireInterval = " << bad;
+        EXPECT_EQ(st.code(), -ERANGE);
+        EXPECT_NE(std::strstr(st.message(), "reacquireInterval"), nullptr) << st.message();
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Re-acquisition (TrackerConfig::reacquireInterval): the person of 131_01's
+// first second, standing, is seen 0.8 m to the side from frame 20 on, a
+// jump no differential term can follow (about 35 px at this distance).
+
+struct JumpRun {
+    double hipsBeforeMm = 0;  // the hips' error at the last frame before the jump
+    double hipsAfterMm = 0;   // and at the last frame
+    int reacquiredFrames = 0;
+    int firstReacquired = -1;
+};
+
+JumpRun trackAJump(int reacquireInterval)
+{
+    JumpRun run;
+    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
+    truth.frames.resize(40);
+    Scene scene;
+    makeScene(truth, host::FramingOptions(), scene);
+    TrackerConfig config;
+    config.reacquireInterval = reacquireInterval;
+    configure(scene, config);
+    if (::testing::Test::HasFailure()) return run;
+    const int root = scene.layout.rootJoint();
+    const double side = 800.0 / scene.shape.mmPerUnit;
+    const Eigen::Vector3d offset = scene.camera.R.transpose() * Eigen::Vector3d(side, 0, 0);
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera, host::RenderOptions());
+    std::vector<std::uint8_t> luma;
+    for (int f = 0; f < truth.frameCount(); ++f) {
+        Pose seen = poseOfFrame(truth, f);
+        if (f >= 20) seen.translation[root] += offset;
+        renderer.render(seen, f, luma);
+        TrackResult result;
+        const Status st =
+            f == 0 ? scene.tracker->initialize(view(luma), seen) : scene.tracker->track(view(luma), result);
+        EXPECT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
+        if (!st.isOk()) return run;
+        if (result.reacquired) {
+            ++run.reacquiredFrames;
+            if (run.firstReacquired < 0) run.firstReacquired = f;
+        }
+        const double hipsMm = (scene.tracker->pose().translation[root] - seen.translation[root]).norm() *
+                              scene.shape.mmPerUnit;
+        if (f == 19) run.hipsBeforeMm = hipsMm;
+        run.hipsAfterMm = hipsMm;
+    }
+    return run;
+}
+
+TEST(TrackerReacquire, APersonFarFromTheLostBodyIsFoundAgain)
+{
+    const JumpRun run = trackAJump(TrackerConfig().reacquireInterval);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    std::printf("jump of 0.8 m at frame 20: hips %.0f mm before, %.0f mm at frame 39; reacquired in %d frames, "
+                "first at %d\n",
+                run.hipsBeforeMm, run.hipsAfterMm, run.reacquiredFrames, run.firstReacquired);
+    EXPECT_LT(run.hipsBeforeMm, 100.0);
+    // Found within the attempts of the first few lost frames, and kept.
+    EXPECT_GE(run.firstReacquired, 20);
+    EXPECT_LE(run.firstReacquired, 26);
+    EXPECT_LT(run.hipsAfterMm, 150.0);
+}
+
+TEST(TrackerReacquire, WithoutItTheSameJumpLeavesTheBodyBehind)
+{
+    const JumpRun run = trackAJump(0);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    std::printf("jump of 0.8 m at frame 20, no re-acquisition: hips %.0f mm at frame 39\n", run.hipsAfterMm);
+    EXPECT_EQ(run.reacquiredFrames, 0);
+    EXPECT_GT(run.hipsAfterMm, 500.0);
+}
+
+TEST(TrackerReacquire, ThePapersConfigurationHasNone)
+{
+    EXPECT_EQ(TrackerConfig::paper().reacquireInterval, 0);
+    EXPECT_GT(TrackerConfig().reacquireInterval, 0);
 }
 
 // ---------------------------------------------------------------------------

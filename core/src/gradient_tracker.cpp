@@ -44,6 +44,7 @@ TrackerConfig TrackerConfig::paper()
     c.depthRelease = 0.0f;
     c.groundDepthWeight = 0.0f;
     c.balanceWeight = 0.0f;
+    c.reacquireInterval = 0;
     c.loss = RobustLoss::None;
     return c;
 }
@@ -69,6 +70,14 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     if (!(config.balanceContactFraction > 0.0f && config.balanceContactFraction <= 0.5f))
         return Status::error(ERANGE, "tracker balanceContactFraction = %g outside (0, 0.5]",
                              static_cast<double>(config.balanceContactFraction));
+    if (config.reacquireInterval < 0 || config.reacquireInterval > 1000)
+        return Status::error(ERANGE, "tracker reacquireInterval = %d outside 0..1000 (0: off)", config.reacquireInterval);
+    if (!(config.reacquireOverlap >= 0.0f && config.reacquireOverlap <= 1.0f))
+        return Status::error(ERANGE, "tracker reacquireOverlap = %g outside 0..1",
+                             static_cast<double>(config.reacquireOverlap));
+    if (!(config.reacquireGain > 0.0f && config.reacquireGain <= 1.0f))
+        return Status::error(ERANGE, "tracker reacquireGain = %g outside (0, 1]",
+                             static_cast<double>(config.reacquireGain));
     if (config.maxFeatures < 1 || config.maxFeatures > kMaxFeaturePoints)
         return Status::error(ERANGE, "tracker maxFeatures = %d outside 1..kMaxFeaturePoints = %d", config.maxFeatures,
                              kMaxFeaturePoints);
@@ -148,7 +157,7 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
 {
     ET_TRY(checkFrame(frame));
     ET_TRY(pyramid_.build(frame, pyramidBuildLevels(), config_.presmoothSigma));
-    pose_ = previousPose_ = keyframePose_ = initialPose;
+    pose_ = previousPose_ = keyframePose_ = initialPose_ = initialPose;
     previousRootVelocity_.setZero();
     steadyMotion_ = 0;
     depthAsk_ = depthRelease_ = 0;
@@ -156,6 +165,7 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     groundActive_ = false;
     frame_ = 0;
     failingFrames_ = 0;
+    framesSinceReacquire_ = 0;
     for (int s = 0; s < sampleCount_; ++s) textureValid_[s] = previousValid_[s] = false;
     for (int c = 0; c < kMaxCapsules; ++c) {
         capsuleObserved_[c] = true;
@@ -181,6 +191,8 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
         balanceOffset_ = balanceKnown_ ? m.offset : 0.0;
     }
     ET_TRY(background_.reset(camera_.width, camera_.height));
+    rasterizeBodyMask(body_, 0.0f, mask_.view());
+    initialFill_ = maskFill(mask_.view());
     rasterizeBodyMask(body_, config_.initialBackgroundMarginPx, mask_.view());
     background_.initialize(pyramid_.level(0), mask_.view());
     ET_TRY(buildForeground());
@@ -1328,6 +1340,236 @@ void GradientTracker::recover()
     pose_.translation[root] += parent < 0 ? shiftWorld : Eigen::Vector3d(world_.joint[parent].R.transpose() * shiftWorld);
 }
 
+bool GradientTracker::floorPoint(double u, double v, Eigen::Vector3d &point) const
+{
+    const Eigen::Vector3d centre = camera_.centre();
+    const Eigen::Vector3d ray = camera_.rayDirection(u, v);
+    if (ray.y() > -1e-6) return false;
+    const double along = (floorHeight_ - centre.y()) / ray.y();
+    if (along <= 0 || along * ray.norm() > 100.0 * bodyHeight_) return false;
+    point = centre + along * ray;
+    return true;
+}
+
+bool GradientTracker::placeOnBlob(const ForegroundBlob &blob, bool checkHeight, Pose &pose)
+{
+    const ImageView<const std::uint8_t> mask = mask_.view();
+    double sum = 0;
+    long n = 0;
+    int top = mask.height, bottom = -1;
+    for (int y = 0; y < mask.height; ++y) {
+        const std::uint8_t *m = mask.row(y);
+        for (int x = 0; x < mask.width; ++x)
+            if (m[x]) {
+                sum += x;
+                ++n;
+                top = std::min(top, y);
+                bottom = y;
+            }
+    }
+    if (n == 0) return false;
+    const double centre = sum / static_cast<double>(n);
+    const int root = layout_.rootJoint();
+    Eigen::Vector3d shift;
+    Eigen::Vector3d seen, model;
+    // Feet on the floor where the blob's bottom is: that fixes the depth as
+    // well. With the feet (the blob's or the model's) out of the image only
+    // the top says where the person is, at the depth the body has.
+    const int lastRow = mask.height - 1;
+    if (blob.bottom < lastRow - 1 && bottom < lastRow - 1 && floorPoint(blob.centre, blob.bottom + 0.5, seen) &&
+        floorPoint(centre, bottom + 0.5, model)) {
+        // Standing where the blob stands, the body must be about as tall as
+        // the blob: a panel on the floor in front of the person is not.
+        const double ratio = static_cast<double>(bottom - top + 1) / static_cast<double>(blob.bottom - blob.top + 1);
+        if (checkHeight && (ratio < 0.75 || ratio > 1.33)) return false;
+        shift = seen - model;
+        shift.y() = 0;
+    } else {
+        const double z = camera_.toCamera(world_.joint[root].t).z();
+        if (z <= 0) return false;
+        shift = camera_.R.transpose() *
+                Eigen::Vector3d(z * (blob.centre - centre) / camera_.fx, z * (blob.top - top) / camera_.fy, 0.0);
+    }
+    const int parent = skeleton_.joint(root).parent;
+    pose.translation[root] += parent < 0 ? shift : Eigen::Vector3d(world_.joint[parent].R.transpose() * shift);
+    return true;
+}
+
+float GradientTracker::textureResidual()
+{
+    // This frame's feature points, wherever the body now puts them: the
+    // median distance of what they see from the texture remembered for them.
+    int n = 0;
+    const Eigen::Vector3d eye = camera_.centre();
+    for (int i = 0; i < featureCount_; ++i) {
+        const int s = features_[i].sample;
+        if (!textureValid_[s]) continue;
+        const SurfaceSample &sample = samples_[s];
+        const Eigen::Vector3d p = world_.joint[sample.joint].apply(sample.local.cast<double>());
+        const Eigen::Vector3d normal = world_.joint[sample.joint].R * sample.normal.cast<double>();
+        if (normal.dot(p - eye) >= 0) continue;
+        Eigen::Vector2d uv;
+        if (!camera_.project(camera_.toCamera(p), uv)) continue;
+        float value = 0, gx = 0, gy = 0;
+        if (!sampleBrightness(0, uv, value, gx, gy)) continue;
+        scratch_[n++] = std::fabs(value - texture_[s][0]);
+    }
+    return n >= 20 ? medianOf(scratch_, n) : -1.0f;
+}
+
+bool GradientTracker::rowsOfMask(int &top, int &bottom) const
+{
+    const ImageView<const std::uint8_t> mask = mask_.view();
+    top = bottom = -1;
+    for (int y = 0; y < mask.height; ++y)
+        if (std::any_of(mask.row(y), mask.row(y) + mask.width, [](std::uint8_t m) { return m != 0; })) {
+            if (top < 0) top = y;
+            bottom = y;
+        }
+    return top >= 0;
+}
+
+GradientTracker::Reacquisition GradientTracker::reacquire()
+{
+    if (!floorKnown_ || layout_.translationOffset() < 0) return Reacquisition::None;
+    const ImageView<const std::uint8_t> fg = foreground_.level(0);
+    // A person is at least a tenth of the body's current image height tall
+    // in a column, and covers a few percent of its box.
+    const int root = layout_.rootJoint(), parent = skeleton_.joint(root).parent;
+    const double rootDepth = camera_.toCamera(world_.joint[root].t).z();
+    if (rootDepth <= 0) return Reacquisition::None;
+    const double heightPx = bodyHeight_ * camera_.fy / rootDepth;
+    ForegroundBlob blobs[kMaxReacquireBlobs];
+    const int blobCount = findForegroundBlobs(fg, std::max(2, static_cast<int>(0.1 * heightPx)),
+                                              std::max(1, static_cast<int>(0.05 * heightPx)),
+                                              std::max(20L, static_cast<long>(0.02 * heightPx * heightPx)), blobs,
+                                              kMaxReacquireBlobs);
+    rasterizeBodyMask(body_, 0.0f, mask_.view());
+    // A blob that fills its box far more than a standing body fills its own
+    // is not a person (a panel, or a panel with a head above it): no
+    // placement goes there and its columns do not count in the scores. The
+    // body is moved onto a person only when it has lost them, covering less
+    // than half of them now.
+    bool ignore[kMaxImageWidth] = {};
+    bool moveTo[kMaxReacquireBlobs] = {};
+    for (int b = 0; b < blobCount; ++b) {
+        const bool person = blobs[b].fill() <= 1.2 * initialFill_;
+        if (!person) std::fill(ignore + blobs[b].x0, ignore + blobs[b].x1 + 1, true);
+        moveTo[b] = person && 2 * coveredBlobPixels(fg, mask_.view(), blobs[b]) < blobs[b].pixels;
+    }
+    const long current = maskMismatch(fg, mask_.view(), ignore);
+    // The silhouette alone can be fooled where the background model has
+    // taken in part of a person who stood still (the blob then ends at the
+    // knees, and a body pushed into the distance fits it): a candidate must
+    // also see the body's own texture at least as well as the current pose.
+    const float currentTexture = textureResidual();
+    // Better by a share of the disagreement and by a twentieth of the body's
+    // area: where most pixels are unknown, a few pixels either way are noise.
+    long area = 0;
+    {
+        const ImageView<const std::uint8_t> mask = mask_.view();
+        for (int y = 0; y < mask.height; ++y)
+            area += std::count_if(mask.row(y), mask.row(y) + mask.width, [](std::uint8_t m) { return m != 0; });
+    }
+    long best = std::min(static_cast<long>(config_.reacquireGain * static_cast<float>(current)), current - area / 20);
+    // Each candidate is solved like a frame before it is scored: a posture
+    // that is not the person's fits no silhouette until the image has moved
+    // its limbs. The solve must not see the old body's motion (its samples'
+    // last brightness is where the lost body was), and what it does to the
+    // frame's smoothed cues is undone unless a candidate is taken.
+    const Pose solved = pose_;
+    bool previousValid[kMaxSurfaceSamples];
+    std::copy(previousValid_, previousValid_ + sampleCount_, previousValid);
+    std::fill(previousValid_, previousValid_ + sampleCount_, false);
+    const double steady = steadyMotion_, depthAsk = depthAsk_, depthRelease = depthRelease_, groundAsk = groundAsk_;
+    const float sigmaTexture = sigmaTexture_, sigmaTemporal = sigmaTemporal_;
+    Pose chosen;
+    bool found = false, moved = false;
+    // Postures: the current one, the last keyframe's and the initial one
+    // (known to have been right once: after a long loss the keyframe can be
+    // as wrong as the current pose). Places: where the body is (the other
+    // two postures only), and each person it has lost.
+    const Pose *postures[3] = {&solved, &keyframePose_, &initialPose_};
+    const bool initialIsKeyframe =
+        std::equal(initialPose_.rotation, initialPose_.rotation + skeleton_.jointCount(), keyframePose_.rotation,
+                   [](const Eigen::Quaterniond &a, const Eigen::Quaterniond &b) { return a.coeffs() == b.coeffs(); });
+    for (int k = 0; k < 3; ++k) {
+        if (k == 2 && initialIsKeyframe) continue;
+        for (int b = -1; b < blobCount; ++b) {
+            if (b < 0 ? k == 0 : !moveTo[b]) continue;
+            Pose candidate = solved;
+            for (int j = 0; j < skeleton_.jointCount(); ++j)
+                if (layout_.isFree(j)) candidate.rotation[j] = postures[k]->rotation[j];
+            if (b >= 0) {
+                // Feet on the floor first: the placement reads the body's
+                // bottom as where it stands.
+                forwardKinematics(skeleton_, candidate, world_);
+                Eigen::Vector3d ends[2 * kMaxCapsules];
+                double bottoms[2 * kMaxCapsules];
+                const int lowest = placeEndSpheres(shape_, world_, ends, bottoms);
+                if (lowest >= 0) {
+                    const Eigen::Vector3d lift(0.0, floorHeight_ - bottoms[lowest], 0.0);
+                    candidate.translation[root] +=
+                        parent < 0 ? lift : Eigen::Vector3d(world_.joint[parent].R.transpose() * lift);
+                }
+                // Twice: the first move changes the body's perspective.
+                bool placed = true;
+                for (int pass = 0; pass < 2 && placed; ++pass) {
+                    forwardKinematics(skeleton_, candidate, world_);
+                    body_.update(shape_, world_, camera_);
+                    rasterizeBodyMask(body_, 0.0f, mask_.view());
+                    placed = placeOnBlob(blobs[b], pass > 0, candidate);
+                }
+                if (!placed) continue;
+            }
+            pose_ = candidate;
+            TrackResult scratch;
+            for (int level = config_.levels - 1; level >= 0; --level)
+                solveLevel(level, config_.iterations[level], candidate, scratch);
+            forwardKinematics(skeleton_, pose_, world_);
+            body_.update(shape_, world_, camera_);
+            rasterizeBodyMask(body_, 0.0f, mask_.view());
+            const long mismatch = maskMismatch(fg, mask_.view(), ignore);
+            if (mismatch >= best) continue;
+            // Fewer disagreeing pixels is not enough: a body pushed far off
+            // into the distance disagrees little where the foreground is
+            // sparse. Moved, it must be on the person: cover most of them
+            // and, standing on their bottom, be about their height.
+            if (b >= 0) {
+                if (2 * coveredBlobPixels(fg, mask_.view(), blobs[b]) < blobs[b].pixels) continue;
+                int top = 0, bottom = 0;
+                if (!rowsOfMask(top, bottom)) continue;
+                const double ratio = static_cast<double>(bottom - top + 1) / (blobs[b].bottom - blobs[b].top + 1);
+                if (blobs[b].bottom < fg.height - 2 && (ratio < 0.75 || ratio > 1.33)) continue;
+            }
+            const float texture = textureResidual();
+            if (currentTexture >= 0 && !(texture >= 0 && texture <= currentTexture)) continue;
+            best = mismatch;
+            chosen = pose_;
+            found = true;
+            moved = b >= 0;
+        }
+    }
+    // A new posture where the body is keeps the frame's smoothed cues; a
+    // body moved onto a person starts them afresh (the caller).
+    if (found) pose_ = chosen;
+    else pose_ = solved;
+    if (!found || !moved) {
+        steadyMotion_ = steady;
+        depthAsk_ = depthAsk;
+        depthRelease_ = depthRelease;
+        groundAsk_ = groundAsk;
+    }
+    if (!found) {
+        std::copy(previousValid, previousValid + sampleCount_, previousValid_);
+        sigmaTexture_ = sigmaTexture;
+        sigmaTemporal_ = sigmaTemporal;
+    }
+    forwardKinematics(skeleton_, pose_, world_);
+    body_.update(shape_, world_, camera_);
+    return !found ? Reacquisition::None : moved ? Reacquisition::Moved : Reacquisition::Posture;
+}
+
 Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackResult &result)
 {
     ET_TRY(checkFrame(frame));
@@ -1346,7 +1588,7 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
 
     Pose predicted;
     predict(predicted);
-    const Pose last = pose_;
+    Pose last = pose_;
     pose_ = predicted;
     for (int level = config_.levels - 1; level >= 0; --level)
         solveLevel(level, config_.iterations[level], predicted, result);
@@ -1370,6 +1612,30 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
         overlap = measureOverlap();
         result.recovered = overlap >= config_.lostOverlap;
         failingFrames_ = 0;
+    }
+    ++framesSinceReacquire_;
+    if (config_.reacquireInterval > 0 && overlap >= 0 && overlap < config_.reacquireOverlap &&
+        framesSinceReacquire_ >= config_.reacquireInterval) {
+        framesSinceReacquire_ = 0;
+        const int root = layout_.rootJoint();
+        const Eigen::Vector3d solvedRoot = pose_.translation[root];
+        const Reacquisition taken = reacquire();
+        if (taken != Reacquisition::None) {
+            result.reacquired = true;
+            // The old joint motion belongs to a posture that was wrong. The
+            // root's carries on where the body stays, and belongs to the lost
+            // body where it moved.
+            const Eigen::Vector3d rootVelocity = solvedRoot - last.translation[root];
+            last = pose_;
+            if (taken == Reacquisition::Posture) {
+                last.translation[root] -= rootVelocity;
+            } else {
+                previousRootVelocity_.setZero();
+                steadyMotion_ = depthAsk_ = depthRelease_ = groundAsk_ = 0;
+            }
+            overlap = measureOverlap();
+            failingFrames_ = 0;
+        }
     }
     result.silhouetteOverlap = overlap;
     const bool keyframe = overlap < 0 ? false : overlap >= config_.keyframeOverlap;

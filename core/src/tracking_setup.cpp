@@ -60,6 +60,8 @@ constexpr Setting kSettings[] = {
     {"foreground_ramp", &TrackerConfig::foregroundRamp, nullptr},
     {"lost_overlap", &TrackerConfig::lostOverlap, nullptr},
     {"keyframe_overlap", &TrackerConfig::keyframeOverlap, nullptr},
+    {"reacquire_overlap", &TrackerConfig::reacquireOverlap, nullptr},
+    {"reacquire_gain", &TrackerConfig::reacquireGain, nullptr},
     {"consistent_sigmas", &TrackerConfig::consistentSigmas, nullptr},
     {"hide_above", &TrackerConfig::hideAbove, nullptr},
     {"show_below", &TrackerConfig::showBelow, nullptr},
@@ -72,6 +74,7 @@ constexpr Setting kSettings[] = {
     {"occluder_memory_frames", nullptr, &TrackerConfig::occluderMemoryFrames},
     {"max_features", nullptr, &TrackerConfig::maxFeatures},
     {"levels", nullptr, &TrackerConfig::levels},
+    {"reacquire_interval", nullptr, &TrackerConfig::reacquireInterval},
 };
 
 constexpr int kSettingCount = sizeof kSettings / sizeof kSettings[0];

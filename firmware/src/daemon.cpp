@@ -139,6 +139,7 @@ Status Daemon::loadModel()
     trackerConfig_.recoverOnLoss = config_.tracker.recoverOnLoss;
     trackerConfig_.bandPass = static_cast<float>(config_.tracker.bandPass);
     if (config_.tracker.balanceWeight >= 0) trackerConfig_.balanceWeight = static_cast<float>(config_.tracker.balanceWeight);
+    if (config_.tracker.reacquireInterval >= 0) trackerConfig_.reacquireInterval = config_.tracker.reacquireInterval;
     ET_TRY(tracker_.configure(skeleton_, shape_, layout_, camera_, trackerConfig_, nullptr));
 
     // The basis: a file, or the built-in one when it fits the skeleton.

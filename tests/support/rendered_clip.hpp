@@ -37,8 +37,12 @@ struct RenderedClip {
     }
 };
 
-// The first frameCount frames of bvhPath at fps, width × height.
-inline RenderedClip renderClip(const std::string &bvhPath, double fps, int frameCount, int width, int height)
+// The first frameCount frames of bvhPath at fps, width × height. From frame
+// stepFrame on (when ≥ 0) the person is seen stepMm further along the
+// camera's x axis, a jump no tracker follows; motion keeps the steps-free
+// truth.
+inline RenderedClip renderClip(const std::string &bvhPath, double fps, int frameCount, int width, int height,
+                               int stepFrame = -1, double stepMm = 0.0)
 {
     RenderedClip clip;
     clip.motion = host::resampleMotion(host::loadMotion(bvhPath), fps);
@@ -54,7 +58,13 @@ inline RenderedClip renderClip(const std::string &bvhPath, double fps, int frame
     options.wallDistanceMm = std::hypot(toPerson.x(), toPerson.z()) * clip.shape.mmPerUnit + 2500.0;
     const host::Renderer renderer(clip.motion.skeleton, clip.shape, clip.camera, options);
     clip.frames.resize(clip.motion.frames.size());
-    for (int i = 0; i < clip.frameCount(); ++i) renderer.render(clip.truth(i), i, clip.frames[i]);
+    const Eigen::Vector3d step = clip.camera.R.transpose() * Eigen::Vector3d(stepMm / clip.shape.mmPerUnit, 0, 0);
+    for (int i = 0; i < clip.frameCount(); ++i) {
+        Pose seen = clip.truth(i);
+        // Joint 0 is the BVH's ROOT, translated in the world.
+        if (stepFrame >= 0 && i >= stepFrame) seen.translation[0] += step;
+        renderer.render(seen, i, clip.frames[i]);
+    }
     return clip;
 }
 

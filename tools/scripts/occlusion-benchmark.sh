@@ -5,8 +5,10 @@
 # completion, with the default and with the per-frame regularised
 # completion, and scored against occlusion.json.
 #
-#   tools/scripts/occlusion-benchmark.sh [--out DIR] [--only NAME] [--no-build] [--runs N]
+#   tools/scripts/occlusion-benchmark.sh [--out DIR] [--only NAME] [--no-build] [--runs N] [--set KEY=VALUE ...]
 #
+# --set passes a tracker setting (eigentrack track --set) to every track,
+# the clean references' included, to measure a change of the tracker.
 # --runs N (1-8) tracks everything N times, at presmoothing σ 0.70 (the
 # default), 0.69, 0.71, 0.72, 0.68, 0.73, 0.67, 0.74, and reports the means
 # with the range of the hidden MPJPE: one run of this chaotic tracker moves
@@ -17,12 +19,14 @@ out="$root/out/occlusion-benchmark"
 only=""
 build_first=1
 runs=1
+extra=()
 while [ $# -gt 0 ]; do
     case "$1" in
     --out) out=$2; shift 2 ;;
     --only) only=$2; shift 2 ;;
     --no-build) build_first=0; shift ;;
     --runs) runs=$2; shift 2 ;;
+    --set) extra+=(--set "$2"); shift 2 ;;
     *) echo "occlusion-benchmark: unknown option $1" >&2; exit 2 ;;
     esac
 done
@@ -110,14 +114,14 @@ for scenario in "${scenarios[@]}"; do
         suffix=""
         if [ "$r" -gt 1 ]; then sigma=(--set "presmooth_sigma=${sigmas[r - 1]}"); suffix="-r$r"; fi
         logged "$out/$name-clean-track$suffix.log" "$bin" track --sequence "$clean" --basis "$basis" \
-            --out "$clean/tracked$suffix.bvh" --quiet ${sigma[@]+"${sigma[@]}"}
+            --out "$clean/tracked$suffix.bvh" --quiet ${sigma[@]+"${sigma[@]}"} ${extra[@]+"${extra[@]}"}
         clean_visible=$("$bin" eval --sequence "$clean" --tracked "$clean/tracked$suffix.bvh" \
             --occlusion "$seq/occlusion.json" --hidden-why "$reasons" | awk '/^visible/ {print $5}')
         clean_sum=$(awk -v a="$clean_sum" -v b="$clean_visible" 'BEGIN { print a + b }')
         for config in "${configs[@]}"; do
             # shellcheck disable=SC2046
             logged "$out/$name-track-$config$suffix.log" "$bin" track --sequence "$seq" --basis "$basis" \
-                $(config_options "$config") ${sigma[@]+"${sigma[@]}"} --out "$seq/tracked-$config$suffix.bvh" \
+                $(config_options "$config") ${sigma[@]+"${sigma[@]}"} ${extra[@]+"${extra[@]}"} --out "$seq/tracked-$config$suffix.bvh" \
                 --log "$seq/track-$config$suffix.jsonl" --quiet
             e="$seq/eval-$config$suffix.txt"
             "$bin" eval --sequence "$seq" --tracked "$seq/tracked-$config$suffix.bvh" --occlusion "$seq/occlusion.json" \

@@ -46,6 +46,8 @@ inline constexpr int kMaxImageWidth = 640;
 inline constexpr int kMaxImageHeight = 480;
 inline constexpr std::size_t kMaxImagePixels =
     static_cast<std::size_t>(kMaxImageWidth) * kMaxImageHeight;
+// Groups of foreground columns a lost body is placed on (re-acquisition).
+inline constexpr int kMaxReacquireBlobs = 3;
 // Where occluders were seen, in cells of this many pixels square.
 inline constexpr int kOccluderCellPx = 4;
 inline constexpr std::size_t kMaxOccluderCells =

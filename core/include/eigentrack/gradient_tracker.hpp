@@ -30,6 +30,7 @@
 #include "eigentrack/background_model.hpp"
 #include "eigentrack/body_model.hpp"
 #include "eigentrack/camera.hpp"
+#include "eigentrack/foreground_blobs.hpp"
 #include "eigentrack/joint_limits.hpp"
 #include "eigentrack/kinematics.hpp"
 #include "eigentrack/posture.hpp"
@@ -239,6 +240,18 @@ struct TrackerConfig {
     // it, 23 mm without; docs/tracker.md), so loss is only reported.
     bool recoverOnLoss = false;
     float keyframeOverlap = 0.7f;    // IoU above which a frame may refresh memories
+    // Re-acquisition: once the body is far from the person (behind a
+    // panel that covered them, a walker outrun), no differential term brings
+    // it back. While the IoU is below reacquireOverlap, every
+    // reacquireInterval frames the current and the last keyframe's posture
+    // are placed on each person-sized group of foreground columns (feet on
+    // the floor where its bottom is, or its top on the model's) and scored
+    // by the pixels where body and foreground disagree; a placement that
+    // leaves at most reacquireGain of the current pose's disagreement is
+    // taken and solved again (docs/tracker.md, "Re-acquisition"). 0: off.
+    int reacquireInterval = 5;
+    float reacquireOverlap = 0.5f;
+    float reacquireGain = 0.9f;
 
     // Occlusion: a segment (capsule) is not observed when most of it is out
     // of the image or behind another body part, or when most of its points
@@ -280,6 +293,7 @@ struct TrackResult {
     float exposure = 1;            // the frame's exposure ÷ the background model's (1 when not measured)
     bool lost = false;
     bool recovered = false;
+    bool reacquired = false;       // the body was placed anew on the foreground (reacquireInterval)
     int featuresPerCapsule[kMaxCapsules] = {};
     // Per segment: observed after this frame, and the share of its points
     // that something else covered (−1 with too few points to judge).
@@ -373,6 +387,23 @@ private:
     bool inOccluder(double u, double v) const;
     void markOccluder(double u, double v);
     void recover();
+    // Re-acquisition (TrackerConfig::reacquireInterval): what was taken,
+    // with pose_ and the body updated.
+    enum class Reacquisition { None, Posture, Moved };
+    Reacquisition reacquire();
+    // The median |brightness − remembered texture| (level 0) of this frame's
+    // feature points that face the camera in the current body; −1 with
+    // fewer than 20 of them.
+    float textureResidual();
+    // The first and last row of mask_ holding the body; false when empty.
+    bool rowsOfMask(int &top, int &bottom) const;
+    // Where the ray through level-0 pixel (u, v) meets the floor; false when
+    // it does not, or beyond 100 body heights.
+    bool floorPoint(double u, double v, Eigen::Vector3d &point) const;
+    // Moves the root so that the body's mask (mask_, of the current body_)
+    // lands on blob; false when the mask is empty or, with checkHeight,
+    // when standing on the blob's bottom it is not about the blob's height.
+    bool placeOnBlob(const ForegroundBlob &blob, bool checkHeight, Pose &pose);
 
     // Model.
     Skeleton skeleton_;
@@ -386,15 +417,15 @@ private:
     double bodyHeight_ = 0;
     double floorHeight_ = 0;
     bool balanceKnown_ = false;
-    double balanceOffset_ = 0;  // the initial pose's balance offset (see addBalanceRow)  // world y of the floor, from the first initial pose after configure()
-    bool floorKnown_ = false;
+    double balanceOffset_ = 0;  // the initial pose's balance offset (see addBalanceRow)
+    bool floorKnown_ = false;   // floorHeight_ (world y) set, from the first initial pose after configure()
     Chain chains_[kMaxJoints];
     SurfaceSample samples_[kMaxSurfaceSamples];
     int sampleCount_ = 0;
 
     // State.
     int frame_ = 0;
-    Pose pose_, previousPose_, keyframePose_;
+    Pose pose_, previousPose_, keyframePose_, initialPose_;
     // The root's displacement in the frame before the last (the last one is
     // pose_ − previousPose_).
     Eigen::Vector3d previousRootVelocity_ = Eigen::Vector3d::Zero();
@@ -417,6 +448,8 @@ private:
     ForegroundPyramid foreground_;
     ImageBuffer<std::uint8_t, kMaxImagePixels> mask_;
     int failingFrames_ = 0;
+    int framesSinceReacquire_ = 0;
+    double initialFill_ = 0;  // maskFill of the initial pose's body
     bool capsuleObserved_[kMaxCapsules] = {};
     // Frames left during which each cell is known to show an occluder.
     std::uint8_t occluderCells_[kMaxOccluderCells] = {};

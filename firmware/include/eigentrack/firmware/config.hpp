@@ -50,6 +50,7 @@ struct DaemonConfig {
         bool recoverOnLoss = false;
         double bandPass = 0.0;  // TrackerConfig::bandPass: 1 for a scene whose light changes
         double balanceWeight = -1.0;  // TrackerConfig::balanceWeight; −1: the preset's (0)
+        int reacquireInterval = -1;   // TrackerConfig::reacquireInterval; −1: the preset's (5; paper 0)
     } tracker;
     struct Output {
         char json[kMaxConfigString] = "-";  // "-": standard output; "": none
