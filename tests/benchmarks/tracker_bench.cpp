@@ -1,9 +1,12 @@
 // Per-frame tracking time on a rendered clip of CMU 131_01 (30 fps, default
 // shape, automatic framing) at 320 × 240 and 640 × 480, with the default
-// configuration and the paper's. Each iteration tracks the next frame; at
+// configuration, the paper's, and the default with re-acquisition tried on
+// every frame (its worst case: the default tries it every fifth frame of a
+// poor silhouette). Each iteration tracks the next frame; at
 // the end of the clip the tracker is re-initialised at frame 0 (untimed).
 // Counters: feature points, contour points and Gauss-Newton iterations per
-// frame, and the bytes of tracker state.
+// frame (the main solve's), re-acquisitions taken, and the bytes of tracker
+// state.
 
 #include <benchmark/benchmark.h>
 
@@ -43,7 +46,11 @@ bool start(benchmark::State &state, const test::RenderedClip &clip)
 void trackFrame(benchmark::State &state)
 {
     const test::RenderedClip &clip = clipAt(static_cast<int>(state.range(0)));
-    const TrackerConfig config = state.range(1) == 0 ? TrackerConfig() : TrackerConfig::paper();
+    TrackerConfig config = state.range(1) == 1 ? TrackerConfig::paper() : TrackerConfig();
+    if (state.range(1) == 2) {
+        config.reacquireInterval = 1;
+        config.reacquireOverlap = 1.0f;
+    }
     Expected<ParameterLayout> layout = ParameterLayout::create(clip.motion.skeleton);
     if (!layout.isOk()) {
         state.SkipWithError(layout.status().message());
@@ -57,7 +64,7 @@ void trackFrame(benchmark::State &state)
     }
     if (!start(state, clip)) return;
 
-    long features = 0, contourPoints = 0, iterations = 0, lost = 0;
+    long features = 0, contourPoints = 0, iterations = 0, lost = 0, reacquired = 0;
     int frame = 1;
     for (auto _ : state) {
         TrackResult result;
@@ -70,6 +77,7 @@ void trackFrame(benchmark::State &state)
         contourPoints += result.contourPoints;
         iterations += result.iterations;
         lost += result.lost;
+        reacquired += result.reacquired;
         if (++frame == clip.frameCount()) {
             state.PauseTiming();
             frame = 1;
@@ -84,18 +92,23 @@ void trackFrame(benchmark::State &state)
     state.counters["iterations"] =
         benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
     state.counters["lost"] = benchmark::Counter(static_cast<double>(lost), benchmark::Counter::kAvgIterations);
+    state.counters["reacquired"] =
+        benchmark::Counter(static_cast<double>(reacquired), benchmark::Counter::kAvgIterations);
     state.counters["state_bytes"] = benchmark::Counter(static_cast<double>(GradientTracker::memoryBytes()),
                                                        benchmark::Counter::kDefaults, benchmark::Counter::kIs1024);
 }
 
 }  // namespace
 
-// Arguments: image width (height = 3/4 of it); 0 = default configuration, 1 = paper.
+// Arguments: image width (height = 3/4 of it); configuration: 0 = default,
+// 1 = paper, 2 = default with re-acquisition tried on every frame.
 BENCHMARK(trackFrame)
-    ->ArgNames({"width", "paper"})
+    ->ArgNames({"width", "config"})
     ->Args({320, 0})
     ->Args({320, 1})
+    ->Args({320, 2})
     ->Args({640, 0})
     ->Args({640, 1})
+    ->Args({640, 2})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
