@@ -177,6 +177,7 @@ TEST_F(FirmwareDaemon, WritesTheBvhOfTheTrackToolFrameForFrameAndStreamsVmc)
     EXPECT_EQ(log.front().rfind("{\"event\":\"start\"", 0), 0u) << log.front();
     EXPECT_NE(log.back().find("\"event\":\"stop\""), std::string::npos) << log.back();
     EXPECT_EQ(countContaining(log, "\"skipped\":0,\"features\""), kFrames);  // unpaced: nothing skipped
+    EXPECT_EQ(countContaining(log, "\"reacquired\":"), kFrames);
 
     // One bundle per frame, then /VMC/Ext/OK 0.
     const std::vector<test::OscPacket> packets = receiver.receiveAll(300);

@@ -524,6 +524,7 @@ Status Daemon::emitFrame(const hal::Frame &frame, long long skipped)
         json.key("residual_grey"), json.number(t.residualGrey);
         json.key("exposure"), json.number(t.exposure);
         json.key("lost"), json.boolean(t.lost);
+        json.key("reacquired"), json.boolean(t.reacquired);
         json.key("completed_joints"), json.integer(result_.completedJoints);
         if (config_.output.jsonPose) {
             json.key("channels");
