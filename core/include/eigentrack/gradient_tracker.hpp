@@ -241,14 +241,15 @@ struct TrackerConfig {
     bool recoverOnLoss = false;
     float keyframeOverlap = 0.7f;    // IoU above which a frame may refresh memories
     // Re-acquisition: once the body is far from the person (behind a
-    // panel that covered them, a walker outrun), no differential term brings
-    // it back. While the IoU is below reacquireOverlap, every
-    // reacquireInterval frames the current and the last keyframe's posture
-    // are placed on each person-sized group of foreground columns (feet on
-    // the floor where its bottom is, or its top on the model's) and scored
-    // by the pixels where body and foreground disagree; a placement that
-    // leaves at most reacquireGain of the current pose's disagreement is
-    // taken and solved again (docs/tracker.md, "Re-acquisition"). 0: off.
+    // panel that covered them, a limb escaped onto the background), no
+    // differential term brings it back. While the IoU is below
+    // reacquireOverlap, every reacquireInterval frames the keyframe's and
+    // the initial posture where the body is, and the body moved onto each
+    // person it has lost (feet on the floor where the person's foreground
+    // ends), are solved and scored by the pixels where body and foreground
+    // disagree; one that leaves at most reacquireGain of the current pose's
+    // disagreement, and sees the body's texture no worse, is taken
+    // (docs/tracker.md, "Re-acquisition"). 0: off.
     int reacquireInterval = 5;
     float reacquireOverlap = 0.5f;
     float reacquireGain = 0.9f;
@@ -293,7 +294,7 @@ struct TrackResult {
     float exposure = 1;            // the frame's exposure ÷ the background model's (1 when not measured)
     bool lost = false;
     bool recovered = false;
-    bool reacquired = false;       // the body was placed anew on the foreground (reacquireInterval)
+    bool reacquired = false;       // re-acquisition took another posture or moved the body (reacquireInterval)
     int featuresPerCapsule[kMaxCapsules] = {};
     // Per segment: observed after this frame, and the share of its points
     // that something else covered (−1 with too few points to judge).
