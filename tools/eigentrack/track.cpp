@@ -226,7 +226,7 @@ int run(const host::CommandLine &cl)
     const int maxFrames = cl.has("max-frames") ? cl.getInt("max-frames") : (1 << 30);
     std::vector<double> times;
     const bool quiet = cl.flagSet("quiet");
-    int lostFrames = 0;
+    int lostFrames = 0, reacquiredFrames = 0;
     for (int f = 0; f < maxFrames; ++f) {
         Status st = session->video.readFrame(session->frame);
         if (isEndOfStream(st)) break;
@@ -238,6 +238,7 @@ int run(const host::CommandLine &cl)
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
         if (f > 0) times.push_back(ms);
         lostFrames += result.tracking.lost;
+        reacquiredFrames += result.tracking.reacquired;
         channelsFromPose(skeleton, session->tracker.pose(), reference.data(), channels.data());
         reference = channels;
         check(writer.writeFrame(channels.data()));
@@ -253,9 +254,10 @@ int run(const host::CommandLine &cl)
     if (log) std::fclose(log);
     if (!times.empty()) {
         std::sort(times.begin(), times.end());
-        std::printf("tracked %zu frames: median %.2f ms, p95 %.2f ms per frame; %d loss events; tracker state %.2f MiB\n",
+        std::printf("tracked %zu frames: median %.2f ms, p95 %.2f ms per frame; %d loss events; %d re-acquired; "
+                    "tracker state %.2f MiB\n",
                     times.size() + 1, times[times.size() / 2], times[times.size() * 95 / 100], lostFrames,
-                    GradientTracker::memoryBytes() / 1048576.0);
+                    reacquiredFrames, GradientTracker::memoryBytes() / 1048576.0);
     }
     return 0;
 }
