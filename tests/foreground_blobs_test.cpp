@@ -122,14 +122,14 @@ TEST(ForegroundBlobs, MismatchCountsKnownDisagreeingPixelsOutsideIgnoredColumns)
     EXPECT_EQ(maskMismatch(fg.view(), mask.view(), ignore), 50);
 }
 
-TEST(ForegroundBlobs, FillIsTheShareOfTheBox)
+TEST(ForegroundBlobs, AMasksFillIsTheShareOfItsBox)
 {
     Map mask;
-    EXPECT_EQ(maskFill(mask.view()), 0.0);
+    EXPECT_EQ(measureMask(mask.view()).fill(), 0.0);
     mask.box(10, 19, 0, 9);
-    EXPECT_DOUBLE_EQ(maskFill(mask.view()), 1.0);
+    EXPECT_DOUBLE_EQ(measureMask(mask.view()).fill(), 1.0);
     mask.box(30, 39, 20, 29);  // a second square: two of the 30 × 30 box
-    EXPECT_DOUBLE_EQ(maskFill(mask.view()), 200.0 / 900.0);
+    EXPECT_DOUBLE_EQ(measureMask(mask.view()).fill(), 200.0 / 900.0);
 }
 
 }  // namespace

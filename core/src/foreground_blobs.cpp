@@ -80,22 +80,24 @@ int findForegroundBlobs(const ImageView<const std::uint8_t> &fg, int minColumnPi
     return found;
 }
 
-double maskFill(const ImageView<const std::uint8_t> &mask)
+ForegroundBlob measureMask(const ImageView<const std::uint8_t> &mask)
 {
-    long n = 0;
-    int x0 = mask.width, x1 = -1, y0 = mask.height, y1 = -1;
+    ForegroundBlob extent;
+    double moment = 0;
     for (int y = 0; y < mask.height; ++y) {
         const std::uint8_t *m = mask.row(y);
         for (int x = 0; x < mask.width; ++x) {
             if (!m[x]) continue;
-            ++n;
-            x0 = std::min(x0, x);
-            x1 = std::max(x1, x);
-            y0 = std::min(y0, y);
-            y1 = y;
+            if (extent.pixels == 0) extent.x0 = extent.x1 = x, extent.top = y;
+            ++extent.pixels;
+            moment += x;
+            extent.x0 = std::min(extent.x0, x);
+            extent.x1 = std::max(extent.x1, x);
+            extent.bottom = y;
         }
     }
-    return n > 0 ? static_cast<double>(n) / (static_cast<double>(x1 - x0 + 1) * static_cast<double>(y1 - y0 + 1)) : 0.0;
+    if (extent.pixels > 0) extent.centre = moment / static_cast<double>(extent.pixels);
+    return extent;
 }
 
 long coveredBlobPixels(const ImageView<const std::uint8_t> &fg, const ImageView<const std::uint8_t> &mask,

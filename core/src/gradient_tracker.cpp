@@ -192,7 +192,7 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     }
     ET_TRY(background_.reset(camera_.width, camera_.height));
     rasterizeBodyMask(body_, 0.0f, mask_.view());
-    initialFill_ = maskFill(mask_.view());
+    initialFill_ = measureMask(mask_.view()).fill();
     rasterizeBodyMask(body_, config_.initialBackgroundMarginPx, mask_.view());
     background_.initialize(pyramid_.level(0), mask_.view());
     ET_TRY(buildForeground());
@@ -1353,29 +1353,17 @@ bool GradientTracker::floorPoint(double u, double v, Eigen::Vector3d &point) con
 
 bool GradientTracker::placeOnBlob(const ForegroundBlob &blob, bool checkHeight, Pose &pose)
 {
-    const ImageView<const std::uint8_t> mask = mask_.view();
-    double sum = 0;
-    long n = 0;
-    int top = mask.height, bottom = -1;
-    for (int y = 0; y < mask.height; ++y) {
-        const std::uint8_t *m = mask.row(y);
-        for (int x = 0; x < mask.width; ++x)
-            if (m[x]) {
-                sum += x;
-                ++n;
-                top = std::min(top, y);
-                bottom = y;
-            }
-    }
-    if (n == 0) return false;
-    const double centre = sum / static_cast<double>(n);
+    const ForegroundBlob body = measureMask(mask_.view());
+    if (body.pixels == 0) return false;
+    const double centre = body.centre;
+    const int top = body.top, bottom = body.bottom;
     const int root = layout_.rootJoint();
     Eigen::Vector3d shift;
     Eigen::Vector3d seen, model;
     // Feet on the floor where the blob's bottom is: that fixes the depth as
     // well. With the feet (the blob's or the model's) out of the image only
     // the top says where the person is, at the depth the body has.
-    const int lastRow = mask.height - 1;
+    const int lastRow = mask_.view().height - 1;
     if (blob.bottom < lastRow - 1 && bottom < lastRow - 1 && floorPoint(blob.centre, blob.bottom + 0.5, seen) &&
         floorPoint(centre, bottom + 0.5, model)) {
         // Standing where the blob stands, the body must be about as tall as
@@ -1417,18 +1405,6 @@ float GradientTracker::textureResidual()
     return n >= 20 ? medianOf(scratch_, n) : -1.0f;
 }
 
-bool GradientTracker::rowsOfMask(int &top, int &bottom) const
-{
-    const ImageView<const std::uint8_t> mask = mask_.view();
-    top = bottom = -1;
-    for (int y = 0; y < mask.height; ++y)
-        if (std::any_of(mask.row(y), mask.row(y) + mask.width, [](std::uint8_t m) { return m != 0; })) {
-            if (top < 0) top = y;
-            bottom = y;
-        }
-    return top >= 0;
-}
-
 GradientTracker::Reacquisition GradientTracker::reacquire()
 {
     if (!floorKnown_ || layout_.translationOffset() < 0) return Reacquisition::None;
@@ -1444,7 +1420,7 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
                                               std::max(1, static_cast<int>(0.05 * heightPx)),
                                               std::max(20L, static_cast<long>(0.02 * heightPx * heightPx)), blobs,
                                               kMaxReacquireBlobs);
-    rasterizeBodyMask(body_, 0.0f, mask_.view());
+    // mask_ holds the solved body (measureOverlap).
     // A blob that fills its box far more than a standing body fills its own
     // is not a person (a panel, or a panel with a head above it): no
     // placement goes there and its columns do not count in the scores. The
@@ -1465,21 +1441,15 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
     const float currentTexture = textureResidual();
     // Better by a share of the disagreement and by a twentieth of the body's
     // area: where most pixels are unknown, a few pixels either way are noise.
-    long area = 0;
-    {
-        const ImageView<const std::uint8_t> mask = mask_.view();
-        for (int y = 0; y < mask.height; ++y)
-            area += std::count_if(mask.row(y), mask.row(y) + mask.width, [](std::uint8_t m) { return m != 0; });
-    }
+    const long area = measureMask(mask_.view()).pixels;
     long best = std::min(static_cast<long>(config_.reacquireGain * static_cast<float>(current)), current - area / 20);
     // Each candidate is solved like a frame before it is scored: a posture
     // that is not the person's fits no silhouette until the image has moved
     // its limbs. The solve must not see the old body's motion (its samples'
     // last brightness is where the lost body was), and what it does to the
-    // frame's smoothed cues is undone unless a candidate is taken.
+    // frame's smoothed cues is undone unless a candidate is taken. (The
+    // previous brightness is remembered anew at the end of the frame.)
     const Pose solved = pose_;
-    bool previousValid[kMaxSurfaceSamples];
-    std::copy(previousValid_, previousValid_ + sampleCount_, previousValid);
     std::fill(previousValid_, previousValid_ + sampleCount_, false);
     const double steady = steadyMotion_, depthAsk = depthAsk_, depthRelease = depthRelease_, groundAsk = groundAsk_;
     const float sigmaTexture = sigmaTexture_, sigmaTemporal = sigmaTemporal_;
@@ -1537,9 +1507,10 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
             // and, standing on their bottom, be about their height.
             if (b >= 0) {
                 if (2 * coveredBlobPixels(fg, mask_.view(), blobs[b]) < blobs[b].pixels) continue;
-                int top = 0, bottom = 0;
-                if (!rowsOfMask(top, bottom)) continue;
-                const double ratio = static_cast<double>(bottom - top + 1) / (blobs[b].bottom - blobs[b].top + 1);
+                const ForegroundBlob body = measureMask(mask_.view());
+                if (body.pixels == 0) continue;
+                const double ratio =
+                    static_cast<double>(body.bottom - body.top + 1) / (blobs[b].bottom - blobs[b].top + 1);
                 if (blobs[b].bottom < fg.height - 2 && (ratio < 0.75 || ratio > 1.33)) continue;
             }
             const float texture = textureResidual();
@@ -1560,11 +1531,9 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
         depthRelease_ = depthRelease;
         groundAsk_ = groundAsk;
     }
-    if (!found) {
-        std::copy(previousValid, previousValid + sampleCount_, previousValid_);
-        sigmaTexture_ = sigmaTexture;
-        sigmaTemporal_ = sigmaTemporal;
-    }
+    // The residual scales stay the main solve's, as the frame's counters do.
+    sigmaTexture_ = sigmaTexture;
+    sigmaTemporal_ = sigmaTemporal;
     forwardKinematics(skeleton_, pose_, world_);
     body_.update(shape_, world_, camera_);
     return !found ? Reacquisition::None : moved ? Reacquisition::Moved : Reacquisition::Posture;

@@ -40,9 +40,9 @@ int findForegroundBlobs(const ImageView<const std::uint8_t> &fg, int minColumnPi
 long coveredBlobPixels(const ImageView<const std::uint8_t> &fg, const ImageView<const std::uint8_t> &mask,
                        const ForegroundBlob &blob);
 
-// The share of the box of a mask's non-zero pixels that they fill (0 for
-// an empty mask).
-double maskFill(const ImageView<const std::uint8_t> &mask);
+// A mask's non-zero pixels described as a blob is: their box, count and
+// mean column (all 0 for an empty mask, whose fill() is then 0).
+ForegroundBlob measureMask(const ImageView<const std::uint8_t> &mask);
 
 // The pixels on which fg and a body mask (non-zero inside) disagree, over
 // the pixels whose background is known, outside the columns marked in

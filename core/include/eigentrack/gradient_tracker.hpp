@@ -396,8 +396,6 @@ private:
     // feature points that face the camera in the current body; −1 with
     // fewer than 20 of them.
     float textureResidual();
-    // The first and last row of mask_ holding the body; false when empty.
-    bool rowsOfMask(int &top, int &bottom) const;
     // Where the ray through level-0 pixel (u, v) meets the floor; false when
     // it does not, or beyond 100 body heights.
     bool floorPoint(double u, double v, Eigen::Vector3d &point) const;
@@ -450,7 +448,7 @@ private:
     ImageBuffer<std::uint8_t, kMaxImagePixels> mask_;
     int failingFrames_ = 0;
     int framesSinceReacquire_ = 0;
-    double initialFill_ = 0;  // maskFill of the initial pose's body
+    double initialFill_ = 0;  // fill() of the initial pose's body mask
     bool capsuleObserved_[kMaxCapsules] = {};
     // Frames left during which each cell is known to show an occluder.
     std::uint8_t occluderCells_[kMaxOccluderCells] = {};
