@@ -436,6 +436,7 @@ TEST(TrackerClip, ABandPassAnExposureDeadBandOrABalanceOutOfRangeIsRefused)
     expectRefused("balanceContactFraction", &TrackerConfig::balanceContactFraction, {0.0f, 0.6f, std::nanf("")});
     expectRefused("reacquireOverlap", &TrackerConfig::reacquireOverlap, {-0.1f, 1.5f, std::nanf("")});
     expectRefused("reacquireGain", &TrackerConfig::reacquireGain, {0.0f, 1.5f, std::nanf("")});
+    expectRefused("overlapMargin", &TrackerConfig::overlapMargin, {-0.1f, 101.0f, std::nanf("")});
     for (int bad : {-1, 1001}) {
         TrackerConfig config;
         config.reacquireInterval = bad;
@@ -523,6 +524,82 @@ TEST(TrackerReacquire, ThePapersConfigurationHasNone)
 {
     EXPECT_EQ(TrackerConfig::paper().reacquireInterval, 0);
     EXPECT_GT(TrackerConfig().reacquireInterval, 0);
+}
+
+// ---------------------------------------------------------------------------
+// The overlap window (TrackerConfig::overlapMargin): a striped panel that
+// stands a quarter of the image away from 131_01's standing person, from
+// frame 10 on, is foreground the body can never explain. Counted in the
+// IoU's union, it made every frame a failing one and reported loss; the
+// fit to the person is what loss is about.
+
+struct PanelRun {
+    float lowestOverlap = 1.0f;  // the lowest silhouette IoU from frame 10 on
+    int lostFrames = 0;
+    double hipsMm = 0;           // the hips' error at the last frame
+};
+
+PanelRun trackBesideAPanel(float overlapMargin)
+{
+    PanelRun run;
+    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
+    truth.frames.resize(30);
+    Scene scene;
+    makeScene(truth, host::FramingOptions(), scene);
+    TrackerConfig config;
+    config.overlapMargin = overlapMargin;
+    configure(scene, config);
+    if (::testing::Test::HasFailure()) return run;
+    const int root = scene.layout.rootJoint();
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera, host::RenderOptions());
+    Eigen::Vector2d hips;
+    const Pose first = poseOfFrame(truth, 0);
+    WorldPose world;
+    forwardKinematics(scene.skeleton, first, world);
+    EXPECT_TRUE(scene.camera.project(scene.camera.toCamera(world.joint[root].t), hips));
+    // The quarter of the image farther from the person.
+    const int width = scene.camera.width, quarter = width / 4;
+    const int panel0 = hips.x() > width / 2 ? 0 : width - quarter;
+    std::vector<std::uint8_t> luma;
+    for (int f = 0; f < truth.frameCount(); ++f) {
+        const Pose seen = poseOfFrame(truth, f);
+        renderer.render(seen, f, luma);
+        if (f >= 10)
+            for (int y = 0; y < scene.camera.height; ++y)
+                for (int x = panel0; x < panel0 + quarter; ++x)
+                    luma[static_cast<std::size_t>(y) * width + x] = (x / 3) % 2 ? 230 : 20;
+        TrackResult result;
+        const Status st =
+            f == 0 ? scene.tracker->initialize(view(luma), seen) : scene.tracker->track(view(luma), result);
+        EXPECT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
+        if (!st.isOk()) return run;
+        if (f >= 10) run.lowestOverlap = std::min(run.lowestOverlap, result.silhouetteOverlap);
+        run.lostFrames += result.lost;
+        run.hipsMm =
+            (scene.tracker->pose().translation[root] - seen.translation[root]).norm() * scene.shape.mmPerUnit;
+    }
+    return run;
+}
+
+TEST(TrackerOverlap, APanelAwayFromThePersonIsNoLoss)
+{
+    const PanelRun run = trackBesideAPanel(TrackerConfig().overlapMargin);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    std::printf("panel beside the person: lowest IoU %.2f, %d lost frames, hips %.0f mm\n", run.lowestOverlap,
+                run.lostFrames, run.hipsMm);
+    EXPECT_GT(run.lowestOverlap, 0.3f);
+    EXPECT_EQ(run.lostFrames, 0);
+    EXPECT_LT(run.hipsMm, 100.0);
+}
+
+TEST(TrackerOverlap, CountedOverTheWholeImageThePanelReportsLoss)
+{
+    const PanelRun run = trackBesideAPanel(10.0f);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    std::printf("panel beside the person, whole-image IoU: lowest %.2f, %d lost frames\n", run.lowestOverlap,
+                run.lostFrames);
+    EXPECT_LT(run.lowestOverlap, TrackerConfig().lostOverlap);
+    EXPECT_GT(run.lostFrames, 0);
 }
 
 // ---------------------------------------------------------------------------

@@ -72,6 +72,9 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
                              static_cast<double>(config.balanceContactFraction));
     if (config.reacquireInterval < 0 || config.reacquireInterval > 1000)
         return Status::error(ERANGE, "tracker reacquireInterval = %d outside 0..1000 (0: off)", config.reacquireInterval);
+    if (!(config.overlapMargin >= 0.0f && config.overlapMargin <= 100.0f))
+        return Status::error(ERANGE, "tracker overlapMargin = %g outside 0..100",
+                             static_cast<double>(config.overlapMargin));
     if (!(config.reacquireOverlap >= 0.0f && config.reacquireOverlap <= 1.0f))
         return Status::error(ERANGE, "tracker reacquireOverlap = %g outside 0..1",
                              static_cast<double>(config.reacquireOverlap));
@@ -1130,13 +1133,12 @@ void GradientTracker::solveLevel(int level, int iterations, const Pose &predicte
     }
 }
 
-float GradientTracker::measureOverlap()
+GradientTracker::SilhouetteOverlap GradientTracker::measureOverlap()
 {
     rasterizeBodyMask(body_, 0.0f, mask_.view());
     const ImageView<const std::uint8_t> fg = foreground_.level(0);
     const ImageView<const std::uint8_t> mask = mask_.view();
-    // Body pixels lie in the capsules' bounding box; the foreground outside
-    // it is the pyramid's count minus what the box holds.
+    // Body pixels lie in the capsules' bounding box.
     int x0 = fg.width, x1 = -1, y0 = fg.height, y1 = -1;
     for (int i = 0; i < body_.capsuleCount(); ++i) {
         Eigen::Vector2d a, b;
@@ -1147,21 +1149,38 @@ float GradientTracker::measureOverlap()
         y0 = std::min(y0, static_cast<int>(std::floor(std::min(a.y(), b.y()) - r)));
         y1 = std::max(y1, static_cast<int>(std::ceil(std::max(a.y(), b.y()) + r)));
     }
-    x0 = std::max(x0, 0);
-    y0 = std::max(y0, 0);
-    x1 = std::min(x1, fg.width - 1);
-    y1 = std::min(y1, fg.height - 1);
-    long both = 0, body = 0;
-    for (int y = y0; y <= y1; ++y) {
+    // The foreground is counted in a window around the box, before the box
+    // is clipped to the image: a body half out of the frame keeps the
+    // margin its size gives it.
+    SilhouetteOverlap overlap;
+    if (x1 < x0 || y1 < y0) return overlap;
+    const double margin = config_.overlapMargin * (y1 - y0 + 1);
+    const int wx0 = static_cast<int>(std::clamp(x0 - margin, 0.0, fg.width - 1.0)),
+              wx1 = static_cast<int>(std::clamp(x1 + margin, 0.0, fg.width - 1.0)),
+              wy0 = static_cast<int>(std::clamp(y0 - margin, 0.0, fg.height - 1.0)),
+              wy1 = static_cast<int>(std::clamp(y1 + margin, 0.0, fg.height - 1.0));
+    long both = 0, body = 0, foreground = 0;
+    for (int y = wy0; y <= wy1; ++y) {
         const std::uint8_t *f = fg.row(y), *m = mask.row(y);
-        for (int x = x0; x <= x1; ++x) {
-            if (f[x] == kForegroundUnknown || m[x] == 0) continue;
+        for (int x = wx0; x <= wx1; ++x) {
+            if (f[x] == kForegroundUnknown) continue;
+            const bool on = f[x] >= kForegroundOne / 2;
+            foreground += on;
+            if (m[x] == 0) continue;
             ++body;
-            both += f[x] >= kForegroundOne / 2;
+            both += on;
         }
     }
-    const long either = foreground_.foregroundPixels() + body - both;
-    return either > 0 ? static_cast<float>(both) / static_cast<float>(either) : -1.0f;
+    // A body with no known pixel in view fits no person that is.
+    if (body == 0) {
+        if (foreground_.foregroundPixels() > 0) overlap.person = overlap.image = 0.0f;
+        return overlap;
+    }
+    // Every body pixel lies in the window, so the two differ only in the
+    // foreground the union counts.
+    overlap.person = static_cast<float>(both) / static_cast<float>(foreground + body - both);
+    overlap.image = static_cast<float>(both) / static_cast<float>(foreground_.foregroundPixels() + body - both);
+    return overlap;
 }
 
 void GradientTracker::rememberFrame(bool keyframe)
@@ -1565,7 +1584,8 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
     forwardKinematics(skeleton_, pose_, world_);
     body_.update(shape_, world_, camera_);
     assessSegments(result);
-    float overlap = config_.useSilhouette ? measureOverlap() : -1.0f;
+    SilhouetteOverlap fit = config_.useSilhouette ? measureOverlap() : SilhouetteOverlap();
+    float overlap = fit.person;
     if (overlap >= 0 && overlap < config_.lostOverlap) ++failingFrames_;
     else failingFrames_ = 0;
     if (failingFrames_ >= config_.lostFrames) {
@@ -1578,12 +1598,15 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
             solveLevel(level, 2 * config_.iterations[level], pose_, result);
         forwardKinematics(skeleton_, pose_, world_);
         body_.update(shape_, world_, camera_);
-        overlap = measureOverlap();
+        fit = measureOverlap();
+        overlap = fit.person;
         result.recovered = overlap >= config_.lostOverlap;
         failingFrames_ = 0;
     }
     ++framesSinceReacquire_;
-    if (config_.reacquireInterval > 0 && overlap >= 0 && overlap < config_.reacquireOverlap &&
+    // Foreground the body leaves unexplained anywhere may be the person it
+    // lost: re-acquisition is tried on the whole image's IoU.
+    if (config_.reacquireInterval > 0 && fit.image >= 0 && fit.image < config_.reacquireOverlap &&
         framesSinceReacquire_ >= config_.reacquireInterval) {
         framesSinceReacquire_ = 0;
         const int root = layout_.rootJoint();
@@ -1602,12 +1625,16 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
                 previousRootVelocity_.setZero();
                 steadyMotion_ = depthAsk_ = depthRelease_ = groundAsk_ = 0;
             }
-            overlap = measureOverlap();
+            fit = measureOverlap();
+            overlap = fit.person;
             failingFrames_ = 0;
         }
     }
     result.silhouetteOverlap = overlap;
-    const bool keyframe = overlap < 0 ? false : overlap >= config_.keyframeOverlap;
+    // Keyframes keep the whole image's measure: on the person's alone the
+    // walkers' 8-run means were 5-8 mm worse (docs/tracker.md).
+    const float confident = fit.image;
+    const bool keyframe = confident < 0 ? false : confident >= config_.keyframeOverlap;
     if (keyframe) {
         keyframePose_ = pose_;
         typicalSigmaTexture_ = typicalSigmaTexture_ > 0 ? 0.9f * typicalSigmaTexture_ + 0.1f * sigmaTexture_

@@ -60,6 +60,7 @@ constexpr Setting kSettings[] = {
     {"foreground_ramp", &TrackerConfig::foregroundRamp, nullptr},
     {"lost_overlap", &TrackerConfig::lostOverlap, nullptr},
     {"keyframe_overlap", &TrackerConfig::keyframeOverlap, nullptr},
+    {"overlap_margin", &TrackerConfig::overlapMargin, nullptr},
     {"reacquire_overlap", &TrackerConfig::reacquireOverlap, nullptr},
     {"reacquire_gain", &TrackerConfig::reacquireGain, nullptr},
     {"consistent_sigmas", &TrackerConfig::consistentSigmas, nullptr},

@@ -240,6 +240,13 @@ struct TrackerConfig {
     // it, 23 mm without; docs/tracker.md), so loss is only reported.
     bool recoverOnLoss = false;
     float keyframeOverlap = 0.7f;    // IoU above which a frame may refresh memories
+    // The IoU that judges loss and keyframes counts the foreground within
+    // this share of the body's image height around the body's box, not in
+    // the whole image: a panel elsewhere in the frame says nothing of how
+    // well the body fits its person, yet counted in the union it made every
+    // frame a failing one (docs/tracker.md, "The overlap window").
+    // Re-acquisition still looks at the whole image. 10 counts it all.
+    float overlapMargin = 0.5f;
     // Re-acquisition: once the body is far from the person (behind a
     // panel that covered them, a limb escaped onto the background), no
     // differential term brings it back. While the IoU is below
@@ -382,7 +389,16 @@ private:
                     float weight);
     void flushMoments();
     float robustWeight(float residual, float sigma) const;
-    float measureOverlap();
+    // The solved body's silhouette IoU, measured two ways: against the
+    // foreground around the body (how well it fits its person: loss,
+    // keyframes, the log) and against all the foreground in the image
+    // (what it leaves unexplained anywhere, where re-acquisition looks for
+    // the person). −1 when not measured.
+    struct SilhouetteOverlap {
+        float person = -1.0f;
+        float image = -1.0f;
+    };
+    SilhouetteOverlap measureOverlap();
     void rememberFrame(bool keyframe);
     void assessSegments(TrackResult &result);
     bool inOccluder(double u, double v) const;
