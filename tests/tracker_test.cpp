@@ -458,9 +458,11 @@ struct JumpRun {
     double hipsAfterMm = 0;   // and at the last frame
     int reacquiredFrames = 0;
     int firstReacquired = -1;
+    int lostFrames = 0;
+    int recoveredFrames = 0;
 };
 
-JumpRun trackAJump(int reacquireInterval)
+JumpRun trackAJump(int reacquireInterval, bool recoverOnLoss = false)
 {
     JumpRun run;
     host::Motion truth = host::resampleMotion(cmuWalk(), 30);
@@ -469,6 +471,7 @@ JumpRun trackAJump(int reacquireInterval)
     makeScene(truth, host::FramingOptions(), scene);
     TrackerConfig config;
     config.reacquireInterval = reacquireInterval;
+    config.recoverOnLoss = recoverOnLoss;
     configure(scene, config);
     if (::testing::Test::HasFailure()) return run;
     const int root = scene.layout.rootJoint();
@@ -489,6 +492,8 @@ JumpRun trackAJump(int reacquireInterval)
             ++run.reacquiredFrames;
             if (run.firstReacquired < 0) run.firstReacquired = f;
         }
+        run.lostFrames += result.lost;
+        run.recoveredFrames += result.recovered;
         const double hipsMm = (scene.tracker->pose().translation[root] - seen.translation[root]).norm() *
                               scene.shape.mmPerUnit;
         if (f == 19) run.hipsBeforeMm = hipsMm;
@@ -518,6 +523,22 @@ TEST(TrackerReacquire, WithoutItTheSameJumpLeavesTheBodyBehind)
     std::printf("jump of 0.8 m at frame 20, no re-acquisition: hips %.0f mm at frame 39\n", run.hipsAfterMm);
     EXPECT_EQ(run.reacquiredFrames, 0);
     EXPECT_GT(run.hipsAfterMm, 500.0);
+}
+
+TEST(TrackerReacquire, RecoveryOnLossReacquiresWhenTheAttemptsAreOff)
+{
+    // The jump leaves the body over background: four failing frames declare
+    // loss, and the recovery is a re-acquisition at once.
+    const JumpRun run = trackAJump(0, true);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    std::printf("jump of 0.8 m at frame 20, recovery on loss only: %d lost, %d recovered, first at %d; hips %.0f mm "
+                "at frame 39\n",
+                run.lostFrames, run.recoveredFrames, run.firstReacquired, run.hipsAfterMm);
+    EXPECT_GE(run.lostFrames, 1);
+    EXPECT_GE(run.recoveredFrames, 1);
+    EXPECT_EQ(run.recoveredFrames, run.reacquiredFrames);
+    EXPECT_LE(run.firstReacquired, 30);
+    EXPECT_LT(run.hipsAfterMm, 150.0);
 }
 
 TEST(TrackerReacquire, ThePapersConfigurationHasNone)

@@ -45,6 +45,7 @@ TrackerConfig TrackerConfig::paper()
     c.groundDepthWeight = 0.0f;
     c.balanceWeight = 0.0f;
     c.reacquireInterval = 0;
+    c.recoverOnLoss = false;
     c.loss = RobustLoss::None;
     return c;
 }
@@ -1331,34 +1332,6 @@ void GradientTracker::setHiddenRotations(const Pose &completed)
     body_.update(shape_, world_, camera_);
 }
 
-void GradientTracker::recover()
-{
-    // Back to the last confident posture, moved so that the model's
-    // silhouette centre sits on the foreground's.
-    for (int j = 0; j < skeleton_.jointCount(); ++j)
-        if (layout_.isFree(j)) pose_.rotation[j] = keyframePose_.rotation[j];
-    forwardKinematics(skeleton_, pose_, world_);
-    body_.update(shape_, world_, camera_);
-    rasterizeBodyMask(body_, 0.0f, mask_.view());
-    const ImageView<const std::uint8_t> fg = foreground_.level(0);
-    double fu = 0, fv = 0, mu = 0, mv = 0;
-    long nf = 0, nm = 0;
-    for (int y = 0; y < fg.height; ++y)
-        for (int x = 0; x < fg.width; ++x) {
-            const std::uint8_t f = fg.at(x, y);
-            if (f != kForegroundUnknown && f >= kForegroundOne / 2) fu += x, fv += y, ++nf;
-            if (mask_.at(x, y)) mu += x, mv += y, ++nm;
-        }
-    if (nf < 20 || nm < 20 || layout_.translationOffset() < 0) return;
-    const int root = layout_.rootJoint();
-    const Eigen::Vector3d rootCam = camera_.toCamera(world_.joint[root].t);
-    const Eigen::Vector3d shiftCam(rootCam.z() * (fu / nf - mu / nm) / camera_.fx,
-                                   rootCam.z() * (fv / nf - mv / nm) / camera_.fy, 0.0);
-    const int parent = skeleton_.joint(root).parent;
-    const Eigen::Vector3d shiftWorld = camera_.R.transpose() * shiftCam;
-    pose_.translation[root] += parent < 0 ? shiftWorld : Eigen::Vector3d(world_.joint[parent].R.transpose() * shiftWorld);
-}
-
 bool GradientTracker::floorPoint(double u, double v, Eigen::Vector3d &point) const
 {
     const Eigen::Vector3d centre = camera_.centre();
@@ -1592,22 +1565,13 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
         result.lost = true;
         failingFrames_ = 0;
     }
-    if (result.lost && config_.recoverOnLoss) {
-        recover();
-        for (int level = config_.levels - 1; level >= 0; --level)
-            solveLevel(level, 2 * config_.iterations[level], pose_, result);
-        forwardKinematics(skeleton_, pose_, world_);
-        body_.update(shape_, world_, camera_);
-        fit = measureOverlap();
-        overlap = fit.person;
-        result.recovered = overlap >= config_.lostOverlap;
-        failingFrames_ = 0;
-    }
     ++framesSinceReacquire_;
     // Foreground the body leaves unexplained anywhere may be the person it
-    // lost: re-acquisition is tried on the whole image's IoU.
-    if (config_.reacquireInterval > 0 && fit.image >= 0 && fit.image < config_.reacquireOverlap &&
-        framesSinceReacquire_ >= config_.reacquireInterval) {
+    // lost: re-acquisition is tried on the whole image's IoU, and at once
+    // when loss is declared and recoverOnLoss asks for it.
+    const bool due = config_.reacquireInterval > 0 && fit.image >= 0 && fit.image < config_.reacquireOverlap &&
+                     framesSinceReacquire_ >= config_.reacquireInterval;
+    if (due || (result.lost && config_.recoverOnLoss)) {
         framesSinceReacquire_ = 0;
         const int root = layout_.rootJoint();
         const Eigen::Vector3d solvedRoot = pose_.translation[root];
@@ -1628,6 +1592,7 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
             fit = measureOverlap();
             overlap = fit.person;
             failingFrames_ = 0;
+            result.recovered = result.lost;
         }
     }
     result.silhouetteOverlap = overlap;

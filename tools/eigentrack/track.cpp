@@ -53,7 +53,7 @@ TrackerConfig configFromCommandLine(const host::CommandLine &cl)
     if (cl.flagSet("no-motion-prior")) config.useMotionPrior = false;
     if (cl.flagSet("no-joint-limits")) config.useJointLimits = false;
     if (cl.flagSet("no-temporal")) config.useTemporal = false;
-    if (cl.flagSet("recover-on-loss")) config.recoverOnLoss = true;
+    if (cl.flagSet("no-recover-on-loss")) config.recoverOnLoss = false;
     if (cl.flagSet("no-occlusion")) config.detectOcclusion = false;
     // --set name=value for the numeric fields of TrackerConfig.
     for (const std::string &assignment : cl.getAll("set")) {
@@ -301,7 +301,7 @@ int track(int argc, char **argv)
         .flag("no-motion-prior", "disable the damped-velocity prior")
         .flag("no-joint-limits", "disable the joint limits")
         .flag("no-temporal", "disable the frame-to-frame brightness term")
-        .flag("recover-on-loss", "reset to the last confident posture when tracking is lost")
+        .flag("no-recover-on-loss", "do not try re-acquisition at once when tracking is lost")
         .flag("no-occlusion", "solve every segment, never judge one hidden (no completion)")
         .flag("quiet", "no progress output");
     if (!cl.parse(argc, argv)) return cl.helpShown() ? 0 : 2;

@@ -235,17 +235,17 @@ struct TrackerConfig {
     // pose (measured: at 0.3 the kick and dance benchmarks lost every frame).
     float lostOverlap = 0.1f;
     int lostFrames = 4;              // consecutive failing frames that declare loss
-    // Reset to the last keyframe's posture on loss. Off by default: as
-    // implemented it is destructive (Bandai dance at 640×480: 3280 mm with
-    // it, 23 mm without; docs/tracker.md), so loss is only reported.
-    bool recoverOnLoss = false;
+    // When loss is declared, try re-acquisition at once (its candidates and
+    // checks, below), even where its own attempts are off or not yet due
+    // (docs/tracker.md, "Loss detection and recovery").
+    bool recoverOnLoss = true;
     float keyframeOverlap = 0.7f;    // IoU above which a frame may refresh memories
-    // The IoU that judges loss and keyframes counts the foreground within
-    // this share of the body's image height around the body's box, not in
-    // the whole image: a panel elsewhere in the frame says nothing of how
-    // well the body fits its person, yet counted in the union it made every
-    // frame a failing one (docs/tracker.md, "The overlap window").
-    // Re-acquisition still looks at the whole image. 10 counts it all.
+    // The IoU that judges loss counts the foreground within this share of
+    // the body's image height around the body's box, not in the whole
+    // image: a panel elsewhere in the frame says nothing of how well the
+    // body fits its person, yet counted in the union it made every frame a
+    // failing one (docs/tracker.md, "The overlap window"). Keyframes and
+    // re-acquisition still count the whole image. 10 counts it all.
     float overlapMargin = 0.5f;
     // Re-acquisition: once the body is far from the person (behind a
     // panel that covered them, a limb escaped onto the background), no
@@ -296,11 +296,11 @@ struct TrackResult {
     int features = 0;
     int contourPoints = 0;
     int iterations = 0;
-    float silhouetteOverlap = -1;  // IoU of the model and the foreground (−1 when unknown)
+    float silhouetteOverlap = -1;  // IoU of the model and the foreground around it (−1 when unknown)
     float residualGrey = 0;        // robust scale of the brightness residuals
     float exposure = 1;            // the frame's exposure ÷ the background model's (1 when not measured)
     bool lost = false;
-    bool recovered = false;
+    bool recovered = false;        // loss declared, and re-acquisition took a candidate (recoverOnLoss)
     bool reacquired = false;       // re-acquisition took another posture or moved the body (reacquireInterval)
     int featuresPerCapsule[kMaxCapsules] = {};
     // Per segment: observed after this frame, and the share of its points
@@ -403,7 +403,6 @@ private:
     void assessSegments(TrackResult &result);
     bool inOccluder(double u, double v) const;
     void markOccluder(double u, double v);
-    void recover();
     // Re-acquisition (TrackerConfig::reacquireInterval): what was taken,
     // with pose_ and the body updated.
     enum class Reacquisition { None, Posture, Moved };

@@ -47,7 +47,7 @@ struct DaemonConfig {
         int features = 0;             // 0: the preset's
         int levels = 0;
         char fixed[kMaxConfigString] = {};  // comma-separated joints kept at the initial pose
-        bool recoverOnLoss = false;
+        bool recoverOnLoss = true;
         double bandPass = 0.0;  // TrackerConfig::bandPass: 1 for a scene whose light changes
         double balanceWeight = -1.0;  // TrackerConfig::balanceWeight; −1: the preset's (0)
         int reacquireInterval = -1;   // TrackerConfig::reacquireInterval; −1: the preset's (5; paper 0)
