@@ -453,6 +453,44 @@ TEST(TrackerClip, ABandPassAnExposureDeadBandOrABalanceOutOfRangeIsRefused)
 // first second, standing, is seen 0.8 m to the side from frame 20 on, a
 // jump no differential term can follow (about 35 px at this distance).
 
+// Renders 131_01's first `frames` frames through a fresh scene and tracks
+// them with `config`. Before each frame is rendered, `stage(f, scene,
+// pose)` may move the person; after, `paint(f, scene, luma)` may draw over
+// the image; then `observe(f, scene, seen, result)` sees the frame's
+// result (frame 0's is empty: it initialises). False, with the failure
+// reported, when the scene or a frame fails.
+template <class Stage, class Paint, class Observe>
+bool trackRenderedWalk(int frames, const TrackerConfig &config, Stage stage, Paint paint, Observe observe)
+{
+    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
+    truth.frames.resize(frames);
+    Scene scene;
+    makeScene(truth, host::FramingOptions(), scene);
+    configure(scene, config);
+    if (::testing::Test::HasFailure()) return false;
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera, host::RenderOptions());
+    std::vector<std::uint8_t> luma;
+    for (int f = 0; f < truth.frameCount(); ++f) {
+        Pose seen = poseOfFrame(truth, f);
+        stage(f, scene, seen);
+        renderer.render(seen, f, luma);
+        paint(f, scene, luma);
+        TrackResult result;
+        const Status st =
+            f == 0 ? scene.tracker->initialize(view(luma), seen) : scene.tracker->track(view(luma), result);
+        EXPECT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
+        if (!st.isOk()) return false;
+        observe(f, scene, seen, result);
+    }
+    return true;
+}
+
+double hipsErrorMm(const Scene &scene, const Pose &seen)
+{
+    const int root = scene.layout.rootJoint();
+    return (scene.tracker->pose().translation[root] - seen.translation[root]).norm() * scene.shape.mmPerUnit;
+}
+
 struct JumpRun {
     double hipsBeforeMm = 0;  // the hips' error at the last frame before the jump
     double hipsAfterMm = 0;   // and at the last frame
@@ -465,40 +503,25 @@ struct JumpRun {
 JumpRun trackAJump(int reacquireInterval, bool recoverOnLoss = false)
 {
     JumpRun run;
-    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
-    truth.frames.resize(40);
-    Scene scene;
-    makeScene(truth, host::FramingOptions(), scene);
     TrackerConfig config;
     config.reacquireInterval = reacquireInterval;
     config.recoverOnLoss = recoverOnLoss;
-    configure(scene, config);
-    if (::testing::Test::HasFailure()) return run;
-    const int root = scene.layout.rootJoint();
-    const double side = 800.0 / scene.shape.mmPerUnit;
-    const Eigen::Vector3d offset = scene.camera.R.transpose() * Eigen::Vector3d(side, 0, 0);
-    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera, host::RenderOptions());
-    std::vector<std::uint8_t> luma;
-    for (int f = 0; f < truth.frameCount(); ++f) {
-        Pose seen = poseOfFrame(truth, f);
-        if (f >= 20) seen.translation[root] += offset;
-        renderer.render(seen, f, luma);
-        TrackResult result;
-        const Status st =
-            f == 0 ? scene.tracker->initialize(view(luma), seen) : scene.tracker->track(view(luma), result);
-        EXPECT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
-        if (!st.isOk()) return run;
+    const auto jump = [](int f, const Scene &scene, Pose &seen) {
+        const Eigen::Vector3d side(800.0 / scene.shape.mmPerUnit, 0, 0);
+        if (f >= 20) seen.translation[scene.layout.rootJoint()] += scene.camera.R.transpose() * side;
+    };
+    const auto nothing = [](int, const Scene &, std::vector<std::uint8_t> &) {};
+    const auto count = [&run](int f, const Scene &scene, const Pose &seen, const TrackResult &result) {
         if (result.reacquired) {
             ++run.reacquiredFrames;
             if (run.firstReacquired < 0) run.firstReacquired = f;
         }
         run.lostFrames += result.lost;
         run.recoveredFrames += result.recovered;
-        const double hipsMm = (scene.tracker->pose().translation[root] - seen.translation[root]).norm() *
-                              scene.shape.mmPerUnit;
-        if (f == 19) run.hipsBeforeMm = hipsMm;
-        run.hipsAfterMm = hipsMm;
-    }
+        if (f == 19) run.hipsBeforeMm = hipsErrorMm(scene, seen);
+        run.hipsAfterMm = hipsErrorMm(scene, seen);
+    };
+    trackRenderedWalk(40, config, jump, nothing, count);
     return run;
 }
 
@@ -563,42 +586,32 @@ struct PanelRun {
 PanelRun trackBesideAPanel(float overlapMargin)
 {
     PanelRun run;
-    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
-    truth.frames.resize(30);
-    Scene scene;
-    makeScene(truth, host::FramingOptions(), scene);
     TrackerConfig config;
     config.overlapMargin = overlapMargin;
-    configure(scene, config);
-    if (::testing::Test::HasFailure()) return run;
-    const int root = scene.layout.rootJoint();
-    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera, host::RenderOptions());
-    Eigen::Vector2d hips;
-    const Pose first = poseOfFrame(truth, 0);
-    WorldPose world;
-    forwardKinematics(scene.skeleton, first, world);
-    EXPECT_TRUE(scene.camera.project(scene.camera.toCamera(world.joint[root].t), hips));
-    // The quarter of the image farther from the person.
-    const int width = scene.camera.width, quarter = width / 4;
-    const int panel0 = hips.x() > width / 2 ? 0 : width - quarter;
-    std::vector<std::uint8_t> luma;
-    for (int f = 0; f < truth.frameCount(); ++f) {
-        const Pose seen = poseOfFrame(truth, f);
-        renderer.render(seen, f, luma);
-        if (f >= 10)
-            for (int y = 0; y < scene.camera.height; ++y)
-                for (int x = panel0; x < panel0 + quarter; ++x)
-                    luma[static_cast<std::size_t>(y) * width + x] = (x / 3) % 2 ? 230 : 20;
-        TrackResult result;
-        const Status st =
-            f == 0 ? scene.tracker->initialize(view(luma), seen) : scene.tracker->track(view(luma), result);
-        EXPECT_TRUE(st.isOk()) << "frame " << f << ": " << st.message();
-        if (!st.isOk()) return run;
+    // From frame 10, over the quarter of the image farther from where the
+    // person stands at first.
+    int panel0 = 0;
+    const auto place = [&panel0](int f, const Scene &scene, Pose &seen) {
+        if (f > 0) return;
+        WorldPose world;
+        forwardKinematics(scene.skeleton, seen, world);
+        Eigen::Vector2d hips;
+        EXPECT_TRUE(scene.camera.project(scene.camera.toCamera(world.joint[scene.layout.rootJoint()].t), hips));
+        panel0 = hips.x() > scene.camera.width / 2 ? 0 : scene.camera.width - scene.camera.width / 4;
+    };
+    const auto panel = [&panel0](int f, const Scene &scene, std::vector<std::uint8_t> &luma) {
+        const int width = scene.camera.width, quarter = width / 4;
+        if (f < 10) return;
+        for (int y = 0; y < scene.camera.height; ++y)
+            for (int x = panel0; x < panel0 + quarter; ++x)
+                luma[static_cast<std::size_t>(y) * width + x] = (x / 3) % 2 ? 230 : 20;
+    };
+    const auto watch = [&run](int f, const Scene &scene, const Pose &seen, const TrackResult &result) {
         if (f >= 10) run.lowestOverlap = std::min(run.lowestOverlap, result.silhouetteOverlap);
         run.lostFrames += result.lost;
-        run.hipsMm =
-            (scene.tracker->pose().translation[root] - seen.translation[root]).norm() * scene.shape.mmPerUnit;
-    }
+        run.hipsMm = hipsErrorMm(scene, seen);
+    };
+    trackRenderedWalk(30, config, place, panel, watch);
     return run;
 }
 
