@@ -1425,7 +1425,23 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
         if (!person) std::fill(ignore + blobs[b].x0, ignore + blobs[b].x1 + 1, true);
         moveTo[b] = person && 2 * coveredBlobPixels(fg, mask_.view(), blobs[b]) < blobs[b].pixels;
     }
-    const long current = maskMismatch(fg, mask_.view(), ignore);
+    // A person blob the body does not touch is scored only by the
+    // candidates that go to it: counted in every score, its pixels (a
+    // striped panel that passes as a person, someone else) dilute the
+    // share of the disagreement a candidate must remove. So each target
+    // (where the body is, or blob t) has its own columns and its own
+    // current disagreement, and candidates compete by the share they leave.
+    bool touched[kMaxReacquireBlobs] = {};
+    for (int b = 0; b < blobCount; ++b) touched[b] = coveredBlobPixels(fg, mask_.view(), blobs[b]) > 0;
+    bool skipColumn[kMaxReacquireBlobs + 1][kMaxImageWidth];
+    long currentFor[kMaxReacquireBlobs + 1];
+    for (int t = -1; t < blobCount; ++t) {
+        bool *skip = skipColumn[t + 1];
+        std::copy(ignore, ignore + kMaxImageWidth, skip);
+        for (int b = 0; b < blobCount; ++b)
+            if (b != t && !touched[b]) std::fill(skip + blobs[b].x0, skip + blobs[b].x1 + 1, true);
+        currentFor[t + 1] = maskMismatch(fg, mask_.view(), skip);
+    }
     // The silhouette alone can be fooled where the background model has
     // taken in part of a person who stood still (the blob then ends at the
     // knees, and a body pushed into the distance fits it): a candidate must
@@ -1434,7 +1450,10 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
     // Better by a share of the disagreement and by a twentieth of the body's
     // area: where most pixels are unknown, a few pixels either way are noise.
     const long area = measureMask(mask_.view()).pixels;
-    long best = std::min(static_cast<long>(config_.reacquireGain * static_cast<float>(current)), current - area / 20);
+    const auto bar = [&](long base) {
+        return std::min(static_cast<long>(config_.reacquireGain * static_cast<float>(base)), base - area / 20);
+    };
+    double bestShare = 1.0;
     // Each candidate is solved like a frame before it is scored: a posture
     // that is not the person's fits no silhouette until the image has moved
     // its limbs. The solve must not see the old body's motion (its samples'
@@ -1491,8 +1510,10 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
             forwardKinematics(skeleton_, pose_, world_);
             body_.update(shape_, world_, camera_);
             rasterizeBodyMask(body_, 0.0f, mask_.view());
-            const long mismatch = maskMismatch(fg, mask_.view(), ignore);
-            if (mismatch >= best) continue;
+            const long base = currentFor[b + 1];
+            const long mismatch = maskMismatch(fg, mask_.view(), skipColumn[b + 1]);
+            const double share = base > 0 ? static_cast<double>(mismatch) / static_cast<double>(base) : 1.0;
+            if (mismatch >= bar(base) || share >= bestShare) continue;
             // Fewer disagreeing pixels is not enough: a body pushed far off
             // into the distance disagrees little where the foreground is
             // sparse. Moved, it must be on the person: cover most of them
@@ -1507,7 +1528,7 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
             }
             const float texture = textureResidual();
             if (currentTexture >= 0 && !(texture >= 0 && texture <= currentTexture)) continue;
-            best = mismatch;
+            bestShare = share;
             chosen = pose_;
             found = true;
             moved = b >= 0;
