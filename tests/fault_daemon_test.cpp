@@ -344,6 +344,40 @@ host::Evaluation score(const std::string &bvh)
     return host::evaluate(scene().clip.motion, host::loadMotion(bvh), options);
 }
 
+TEST_F(FaultDaemon, AReacquisitionThatMovesTheBodyIsNoDivergence)
+{
+    // The person is seen 0.8 m to the side from frame 20 on: the tracker's
+    // re-acquisition moves the body after them, a root step over
+    // faults.max_root_step_m (0.5 m) that the daemon must not undo.
+    static const test::RenderedClip jumped =
+        test::renderClip(test::dataPath("cmu/131_01.bvh"), 30, 40, kWidth, kHeight, 20, 800.0);
+    start();
+    for (int f = 0; f < jumped.frameCount(); ++f) {
+        picture = jumped.frames[f];
+        device.script.push_back(Event::Frame);
+        ASSERT_TRUE(daemon->step());
+    }
+    stop();
+    const std::vector<std::string> lines = output();
+    const std::vector<std::string> reacquired = linesWith(lines, "\"reacquired\":true");
+    std::printf("jump of 0.8 m at frame 20: %zu frames re-acquired, %zu fault lines\n", reacquired.size(),
+                faultLines().size());
+    ASSERT_FALSE(reacquired.empty());
+    EXPECT_TRUE(linesWith(lines, "\"fault\":\"diverged\"").empty());
+    // The body ends near the stepped person: the last pose's root, 0.8 m
+    // along the camera's x axis from the steps-free truth.
+    const host::Motion tracked = host::loadMotion(stem + ".bvh");
+    ASSERT_EQ(tracked.frameCount(), jumped.frameCount());
+    Pose last = Pose::rest(tracked.skeleton);
+    poseFromChannels(tracked.skeleton, tracked.frames.back().data(), last);
+    const Pose truth = jumped.truth(jumped.frameCount() - 1);
+    const Eigen::Vector3d step =
+        jumped.camera.R.transpose() * Eigen::Vector3d(800.0 / jumped.shape.mmPerUnit, 0, 0);
+    const double offMm = (last.translation[0] - truth.translation[0] - step).norm() * jumped.shape.mmPerUnit;
+    std::printf("root at the last frame: %.0f mm from the stepped person\n", offMm);
+    EXPECT_LT(offMm, 200.0);
+}
+
 TEST_F(FaultDaemon, AFrameOfNoiseAndOneOfConstantGreyAreDetectedResetAndTrackingRecovers)
 {
     constexpr int kNoise = 30, kGrey = 55;

@@ -282,7 +282,10 @@ bool Daemon::divergence(const PostureFrame &result, char *reason, int capacity) 
     }
     const int root = layout_.rootJoint();
     const double stepM = (pose.translation[root] - lastGoodPose_.translation[root]).norm() * metresPerUnit_;
-    if (config_.faults.maxRootStepM > 0 && stepM > config_.faults.maxRootStepM) {
+    // A re-acquisition moves the body onto the person it had lost, metres at
+    // times, and has checked the move against the image: that jump is the
+    // repair, not the fault.
+    if (config_.faults.maxRootStepM > 0 && stepM > config_.faults.maxRootStepM && !result.tracking.reacquired) {
         std::snprintf(reason, static_cast<std::size_t>(capacity),
                       "the root jumped %.2f m in one frame, faults.max_root_step_m is %g", stepM,
                       config_.faults.maxRootStepM);
