@@ -390,10 +390,10 @@ private:
     void flushMoments();
     float robustWeight(float residual, float sigma) const;
     // The solved body's silhouette IoU, measured two ways: against the
-    // foreground around the body (how well it fits its person: loss,
-    // keyframes, the log) and against all the foreground in the image
-    // (what it leaves unexplained anywhere, where re-acquisition looks for
-    // the person). −1 when not measured.
+    // foreground around the body (how well it fits its person: loss, the
+    // log) and against all the foreground in the image (what it leaves
+    // unexplained anywhere: re-acquisition's trigger, keyframes). −1 when
+    // not measured.
     struct SilhouetteOverlap {
         float person = -1.0f;
         float image = -1.0f;
