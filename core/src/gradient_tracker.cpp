@@ -1419,11 +1419,13 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
     // body is moved onto a person only when it has lost them, covering less
     // than half of them now.
     bool ignore[kMaxImageWidth] = {};
-    bool moveTo[kMaxReacquireBlobs] = {};
+    bool moveTo[kMaxReacquireBlobs] = {}, touched[kMaxReacquireBlobs] = {};
     for (int b = 0; b < blobCount; ++b) {
         const bool person = blobs[b].fill() <= 1.2 * initialFill_;
         if (!person) std::fill(ignore + blobs[b].x0, ignore + blobs[b].x1 + 1, true);
-        moveTo[b] = person && 2 * coveredBlobPixels(fg, mask_.view(), blobs[b]) < blobs[b].pixels;
+        const long covered = coveredBlobPixels(fg, mask_.view(), blobs[b]);
+        moveTo[b] = person && 2 * covered < blobs[b].pixels;
+        touched[b] = covered > 0;
     }
     // A person blob the body does not touch is scored only by the
     // candidates that go to it: counted in every score, its pixels (a
@@ -1431,8 +1433,6 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
     // share of the disagreement a candidate must remove. So each target
     // (where the body is, or blob t) has its own columns and its own
     // current disagreement, and candidates compete by the share they leave.
-    bool touched[kMaxReacquireBlobs] = {};
-    for (int b = 0; b < blobCount; ++b) touched[b] = coveredBlobPixels(fg, mask_.view(), blobs[b]) > 0;
     bool skipColumn[kMaxReacquireBlobs + 1][kMaxImageWidth];
     long currentFor[kMaxReacquireBlobs + 1];
     for (int t = -1; t < blobCount; ++t) {
