@@ -133,10 +133,12 @@ TEST(Evaluation, RootTranslationMovesEveryPointByTheOffset)
         const Evaluation e = host::evaluate(*c.motion, moved, withScale(mmPerUnit));
         for (const host::FrameErrors &f : e.frames) {
             for (double v : f.positionMm) ASSERT_NEAR(v, d * mmPerUnit, 1e-9);
+            for (double v : f.rootAlignedMm) ASSERT_NEAR(v, 0.0, 1e-9);
             for (double v : f.globalAngleDeg) ASSERT_NEAR(v, 0.0, 1e-9);
         }
         EXPECT_NEAR(e.mpjpeMm.mean, d * mmPerUnit, 1e-9);
         EXPECT_NEAR(e.mpjpeMm.p95, d * mmPerUnit, 1e-9);
+        EXPECT_NEAR(e.rootAlignedMpjpeMm.max, 0.0, 1e-9);
     }
 }
 
@@ -180,6 +182,8 @@ TEST(Evaluation, RotatingOneJointByTenDegrees)
                 expected = chordPerUnitRadius * std::hypot(local.y(), local.z()) * mmPerUnit;
             }
             ASSERT_NEAR(f.positionMm[i], expected, 1e-9) << p.name << " frame " << f.frame;
+            // The root does not move, so aligning it changes nothing.
+            ASSERT_NEAR(f.rootAlignedMm[i], expected, 1e-9) << p.name << " frame " << f.frame;
         }
         ASSERT_NEAR(f.positionMm[pointIndex(e, "LeftAnkle")], ankleChordMm, 1e-9);
     }
@@ -264,6 +268,7 @@ TEST(Evaluation, CsvAndJsonReports)
     options.lastFrame = 2;
     const Motion moved = withChannelShifted(cmu(), channelIndex(cmu().skeleton, "Hips", Channel::Yposition), 1.0);
     const Evaluation e = host::evaluate(cmu(), moved, options);
+    EXPECT_NEAR(e.rootAlignedMpjpeMm.max, 0.0, 1e-9);
 
     std::ostringstream csv;
     host::writeErrorsCsv(csv, e);
@@ -281,6 +286,8 @@ TEST(Evaluation, CsvAndJsonReports)
     host::writeSummaryJson(json, e);
     EXPECT_NE(json.str().find("\"frames\": 3,"), std::string::npos);
     EXPECT_NE(json.str().find("\"mpjpe_mm\": {\"mean\": 10, \"median\": 10, \"p95\": 10, \"max\": 10}"),
+              std::string::npos);
+    EXPECT_NE(json.str().find("\"root_aligned_mpjpe_mm\": {\"mean\": "),
               std::string::npos);
     EXPECT_NE(json.str().find("{\"name\": \"LeftToe_end\", \"end_site\": true, \"mean_mm\": 10}"),
               std::string::npos);

@@ -33,6 +33,7 @@ struct Case {
             e.frame = f;
             e.time = f / 10.0;
             e.positionMm = {5, knee[f], knee[f] + 1};
+            e.rootAlignedMm = {0, knee[f] - 5, knee[f] - 4};
             evaluation.frames.push_back(e);
         }
         occlusion.frames.resize(7);
@@ -52,7 +53,10 @@ TEST(OcclusionScore, SplitsTheErrorIntoHiddenAndVisiblePointFrames)
     // Knee and its End Site in frames 2 and 3.
     EXPECT_EQ(s.hiddenPairs, 4);
     EXPECT_DOUBLE_EQ(s.hiddenMpjpeMm, (80 + 81 + 90 + 91) / 4.0);
+    EXPECT_DOUBLE_EQ(s.hiddenRootAlignedMm, (75 + 76 + 85 + 86) / 4.0);
     EXPECT_EQ(s.visiblePairs, 21 - 4);
+    // Hips 0 in all 7 frames; the Knee and its End Site in frames 0, 1, 4, 5 and 6.
+    EXPECT_DOUBLE_EQ(s.visibleRootAlignedMm, ((5 + 5 + 55 + 35 + 15) + (6 + 6 + 56 + 36 + 16)) / 17.0);
 }
 
 TEST(OcclusionScore, TimesTheReacquisitionFromTheFrameThePartShowsAgain)

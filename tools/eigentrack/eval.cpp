@@ -112,6 +112,8 @@ void printSummary(const host::Evaluation &evaluation, const Scale &scale)
     std::printf("scale         %.4g mm per unit (%s)\n", scale.mmPerUnit, scale.source.c_str());
     const host::ErrorStatistics &m = evaluation.mpjpeMm;
     std::printf("MPJPE         mean %.2f  median %.2f  p95 %.2f  max %.2f mm\n", m.mean, m.median, m.p95, m.max);
+    const host::ErrorStatistics &r = evaluation.rootAlignedMpjpeMm;
+    std::printf("root-aligned  mean %.2f  median %.2f  p95 %.2f  max %.2f mm\n", r.mean, r.median, r.p95, r.max);
     std::printf("angle error   global mean %.2f deg, local mean %.2f deg\n", evaluation.globalAngleDeg.mean,
                 evaluation.localAngleDeg.mean);
     std::printf("worst joints  (mean position error)\n");
@@ -136,8 +138,10 @@ void printOcclusion(const host::CommandLine &cl, const host::Evaluation &evaluat
             throw std::runtime_error("--reacquired-mm must be positive, got " + cl.get("reacquired-mm"));
     }
     const host::OcclusionScore s = host::scoreOcclusion(evaluation, occlusion, options);
-    std::printf("hidden        %d point-frames, MPJPE %.2f mm\n", s.hiddenPairs, s.hiddenMpjpeMm);
-    std::printf("visible       %d point-frames, MPJPE %.2f mm\n", s.visiblePairs, s.visibleMpjpeMm);
+    std::printf("hidden        %d point-frames, MPJPE %.2f mm, root-aligned %.2f mm\n", s.hiddenPairs,
+                s.hiddenMpjpeMm, s.hiddenRootAlignedMm);
+    std::printf("visible       %d point-frames, MPJPE %.2f mm, root-aligned %.2f mm\n", s.visiblePairs,
+                s.visibleMpjpeMm, s.visibleRootAlignedMm);
     std::printf("reacquired    %d of %d episodes within %.0f mm, mean %.2f s, max %.2f s\n", s.reacquired, s.episodes,
                 options.reacquiredMm, s.meanReacquireSeconds, s.maxReacquireSeconds);
     if (!cl.has("decisions")) return;

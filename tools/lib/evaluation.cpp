@@ -228,6 +228,7 @@ Evaluation evaluate(const Motion &truth, const Motion &tracked, const Evaluation
     for (const ScoredPoint &p : result.points)
         if (!p.endSite) result.angleJoints.push_back(p);
 
+    const int root = bodyRoot(truth.skeleton);
     Pose truthPose, trackedPose;
     WorldPose truthWorld, trackedWorld;
     for (int f = first; f <= last; ++f) {
@@ -239,10 +240,12 @@ Evaluation evaluate(const Motion &truth, const Motion &tracked, const Evaluation
         FrameErrors e;
         e.frame = f;
         e.time = f * truth.frameTime;
+        const Eigen::Vector3d rootError = trackedWorld.joint[root].t - truthWorld.joint[root].t;
         for (const ScoredPoint &p : result.points) {
             const Eigen::Vector3d d = pointPosition(tracked.skeleton, trackedWorld, p) -
                                       pointPosition(truth.skeleton, truthWorld, p);
             e.positionMm.push_back(d.norm() * options.mmPerUnit);
+            e.rootAlignedMm.push_back((d - rootError).norm() * options.mmPerUnit);
         }
         for (const ScoredPoint &p : result.angleJoints) {
             const int j = p.joint;
@@ -251,20 +254,23 @@ Evaluation evaluate(const Motion &truth, const Motion &tracked, const Evaluation
             e.localAngleDeg.push_back(angleBetweenDeg(truthPose.rotation[j], trackedPose.rotation[j]));
         }
         e.mpjpeMm = mean(e.positionMm);
+        e.rootAlignedMpjpeMm = mean(e.rootAlignedMm);
         e.meanGlobalAngleDeg = mean(e.globalAngleDeg);
         e.meanLocalAngleDeg = mean(e.localAngleDeg);
         result.frames.push_back(std::move(e));
     }
 
-    std::vector<double> mpjpe, global, local;
+    std::vector<double> mpjpe, rootAligned, global, local;
     for (const FrameErrors &e : result.frames) {
         mpjpe.push_back(e.mpjpeMm);
+        rootAligned.push_back(e.rootAlignedMpjpeMm);
         if (!result.angleJoints.empty()) {
             global.push_back(e.meanGlobalAngleDeg);
             local.push_back(e.meanLocalAngleDeg);
         }
     }
     result.mpjpeMm = summarise(mpjpe);
+    result.rootAlignedMpjpeMm = summarise(rootAligned);
     result.globalAngleDeg = summariseOrNaN(global);
     result.localAngleDeg = summariseOrNaN(local);
 
@@ -314,6 +320,7 @@ void writeSummaryJson(std::ostream &out, const Evaluation &evaluation)
         << "  \"length_mismatch\": " << (evaluation.lengthMismatch ? "true" : "false") << ",\n"
         << "  \"mm_per_unit\": " << jsonNumber(evaluation.mmPerUnit) << ",\n"
         << "  \"mpjpe_mm\": " << jsonStatistics(evaluation.mpjpeMm) << ",\n"
+        << "  \"root_aligned_mpjpe_mm\": " << jsonStatistics(evaluation.rootAlignedMpjpeMm) << ",\n"
         << "  \"global_angle_deg\": " << jsonStatistics(evaluation.globalAngleDeg) << ",\n"
         << "  \"local_angle_deg\": " << jsonStatistics(evaluation.localAngleDeg) << ",\n"
         << "  \"points\": [";

@@ -32,20 +32,28 @@ OcclusionScore scoreOcclusion(const Evaluation &evaluation, const OcclusionTruth
                               const OcclusionScoreOptions &options)
 {
     OcclusionScore score;
-    double hiddenSum = 0, visibleSum = 0;
+    double hiddenSum = 0, visibleSum = 0, hiddenAlignedSum = 0, visibleAlignedSum = 0;
     const int frames = static_cast<int>(evaluation.frames.size());
     for (const FrameErrors &f : evaluation.frames)
         for (std::size_t i = 0; i < evaluation.points.size(); ++i) {
             if (hiddenFor(occlusion, f.frame, evaluation.points[i].joint, options)) {
                 hiddenSum += f.positionMm[i];
+                hiddenAlignedSum += f.rootAlignedMm[i];
                 ++score.hiddenPairs;
             } else {
                 visibleSum += f.positionMm[i];
+                visibleAlignedSum += f.rootAlignedMm[i];
                 ++score.visiblePairs;
             }
         }
-    if (score.hiddenPairs) score.hiddenMpjpeMm = hiddenSum / score.hiddenPairs;
-    if (score.visiblePairs) score.visibleMpjpeMm = visibleSum / score.visiblePairs;
+    if (score.hiddenPairs) {
+        score.hiddenMpjpeMm = hiddenSum / score.hiddenPairs;
+        score.hiddenRootAlignedMm = hiddenAlignedSum / score.hiddenPairs;
+    }
+    if (score.visiblePairs) {
+        score.visibleMpjpeMm = visibleSum / score.visiblePairs;
+        score.visibleRootAlignedMm = visibleAlignedSum / score.visiblePairs;
+    }
 
     // Episodes are judged on the joint's own origin (End Sites share it).
     double reacquireSum = 0;

@@ -25,10 +25,16 @@ common=(--sequence "$seq" --fixed LHipJoint,RHipJoint,LeftCollar,RightCollar,lha
 # The errors: every joint over the clip, and the legs while the panel hides
 # them (frames 90-150).
 legs=LeftHip,LeftKnee,LeftAnkle,RightHip,RightKnee,RightAnkle
-mpjpe() { "$bin" eval --sequence "$seq" --tracked "$1" "${@:2}" | awk '/^MPJPE/ {print $3}'; }
-printf '\n%-28s %14s %22s\n' "hidden joints" "MPJPE all (mm)" "legs, 3-5 s (mm)"
-printf '%-28s %14s %22s\n' "completed (built-in basis)" "$(mpjpe "$out/tracked.bvh")" \
-    "$(mpjpe "$out/tracked.bvh" --joints $legs --frames 90-150)"
-printf '%-28s %14s %22s\n' "frozen at last value" "$(mpjpe "$out/frozen.bvh")" \
-    "$(mpjpe "$out/frozen.bvh" --joints $legs --frames 90-150)"
+# "root-aligned" moves the tracked root onto the true one: the posture's
+# error without the root's (mostly depth) error.
+scores() {
+    "$bin" eval --sequence "$seq" --tracked "$1" "${@:2}" | awk '/^MPJPE/ {m = $3} /^root-aligned/ {r = $3} END {print m, r}'
+}
+printf '\n%-28s %14s %18s %26s\n' "hidden joints" "MPJPE all (mm)" "legs, 3-5 s (mm)" "legs, 3-5 s, root-aligned"
+for run in "completed (built-in basis)|tracked" "frozen at last value|frozen"; do
+    IFS='|' read -r label file <<<"$run"
+    read -r all _ < <(scores "$out/$file.bvh")
+    read -r legs_mm legs_aligned < <(scores "$out/$file.bvh" --joints $legs --frames 90-150)
+    printf '%-28s %14s %18s %26s\n' "$label" "$all" "$legs_mm" "$legs_aligned"
+done
 echo "demo: results in $out (tracked.bvh, overlay.y4m, sheet.png, angle.png, errors.png, errors.csv, track.jsonl)"

@@ -88,8 +88,8 @@ results="$out/results.md"
 {
     echo "# Tracking through occlusion ($(date -u +%Y-%m-%d), $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown))"
     echo
-    echo "| sequence | config | hidden MPJPE (mm) | all joints MPJPE (mm) | visible MPJPE (mm) | visible, no occlusion (mm) | reacquired within 30 mm | mean / max time (s) | decision agreement |"
-    echo "|---|---|---:|---:|---:|---:|---|---|---:|"
+    echo "| sequence | config | hidden MPJPE (mm) | hidden, root-aligned (mm) | all joints MPJPE (mm) | visible MPJPE (mm) | visible, no occlusion (mm) | reacquired within 30 mm | mean / max time (s) | decision agreement |"
+    echo "|---|---|---:|---:|---:|---:|---:|---|---|---:|"
 } >"$results"
 
 for scenario in "${scenarios[@]}"; do
@@ -106,7 +106,7 @@ for scenario in "${scenarios[@]}"; do
     # is the sequence itself.)
     logged "$out/$name-clean-render.log" "$bin" render --motion "$bandai/$clip" --out "$clean" \
         --camera "$seq/camera.json" --seconds 0
-    # Per run, one line per configuration: hidden all visible agreement.
+    # Per run, one line per configuration: hidden all visible agreement root-aligned-hidden.
     declare -A got=()
     clean_sum=0
     for ((r = 1; r <= runs; r++)); do
@@ -126,8 +126,8 @@ for scenario in "${scenarios[@]}"; do
             e="$seq/eval-$config$suffix.txt"
             "$bin" eval --sequence "$seq" --tracked "$seq/tracked-$config$suffix.bvh" --occlusion "$seq/occlusion.json" \
                 --hidden-why "$reasons" --decisions "$seq/track-$config$suffix.jsonl" >"$e"
-            got[$config]+="$(awk '/^hidden/ {h = $5} /^MPJPE/ {a = $3} /^visible/ {v = $5} /^decisions/ {d = $2}
-                                 END { sub("%", "", d); print h, a, v, d }' "$e")"$'\n'
+            got[$config]+="$(awk '/^hidden/ {h = $5; r = $8} /^MPJPE/ {a = $3} /^visible/ {v = $5} /^decisions/ {d = $2}
+                                 END { sub("%", "", d); print h, a, v, d, r }' "$e")"$'\n'
             if [ "$r" = 1 ]; then
                 got[$config-reacquired]=$(awk '/^reacquired/ {print $2 " of " $4}' "$e")
                 got[$config-times]=$(awk '/^reacquired/ {print $10 " / " $13}' "$e")
@@ -136,11 +136,12 @@ for scenario in "${scenarios[@]}"; do
     done
     clean_visible=$(awk -v a="$clean_sum" -v n="$runs" 'BEGIN { printf "%.2f", a / n }')
     for config in "${configs[@]}"; do
-        read -r hidden all visible agreement range < <(printf '%s' "${got[$config]}" | awk '
-            NF { h += $1; a += $2; v += $3; d += $4; n++; if (n == 1 || $1 < lo) lo = $1; if (n == 1 || $1 > hi) hi = $1 }
-            END { printf "%.2f %.2f %.2f %.1f%% %.0f–%.0f\n", h / n, a / n, v / n, d / n, lo, hi }')
+        read -r hidden all visible agreement aligned range < <(printf '%s' "${got[$config]}" | awk '
+            NF { h += $1; a += $2; v += $3; d += $4; r += $5; n++
+                 if (n == 1 || $1 < lo) lo = $1; if (n == 1 || $1 > hi) hi = $1 }
+            END { printf "%.2f %.2f %.2f %.1f%% %.2f %.0f–%.0f\n", h / n, a / n, v / n, d / n, r / n, lo, hi }')
         if [ "$runs" -gt 1 ]; then hidden="$hidden ($runs: $range)"; fi
-        row "$name" "$config" "$hidden" "$all" "$visible" "$clean_visible" "${got[$config-reacquired]}" \
+        row "$name" "$config" "$hidden" "$aligned" "$all" "$visible" "$clean_visible" "${got[$config-reacquired]}" \
             "${got[$config-times]}" "$agreement" >>"$results"
     done
     unset got

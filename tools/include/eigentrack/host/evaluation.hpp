@@ -57,6 +57,11 @@ struct FrameErrors {
     double meanGlobalAngleDeg = 0;  // mean of globalAngleDeg
     double meanLocalAngleDeg = 0;   // mean of localAngleDeg
     std::vector<double> positionMm;      // per scored point (Evaluation::points)
+    // The same after moving the tracked body so that its root (bodyRoot, scored
+    // or not) sits on the true one: the posture's error without the root's
+    // translation error, which a monocular tracker gets mostly from depth.
+    std::vector<double> rootAlignedMm;
+    double rootAlignedMpjpeMm = 0;       // mean of rootAlignedMm
     std::vector<double> globalAngleDeg;  // per rotation-scored joint (Evaluation::angleJoints)
     std::vector<double> localAngleDeg;
 };
@@ -67,6 +72,7 @@ struct Evaluation {
     std::vector<ScoredPoint> angleJoints;  // the joints among them, scored for rotation
     std::vector<FrameErrors> frames;
     ErrorStatistics mpjpeMm;          // over the frames' MPJPE
+    ErrorStatistics rootAlignedMpjpeMm;  // over the frames' root-aligned MPJPE
     ErrorStatistics globalAngleDeg;   // over the frames' mean global angle error
     ErrorStatistics localAngleDeg;
     std::vector<double> pointMeanMm;  // per point, mean over the frames

@@ -25,6 +25,10 @@ struct OcclusionScore {
     double hiddenMpjpeMm = 0;   // mean error over them (0 when there are none)
     int visiblePairs = 0;
     double visibleMpjpeMm = 0;  // mean error over every other pair
+    // The same with the tracked root moved onto the true one
+    // (FrameErrors::rootAlignedMm): what completion can change.
+    double hiddenRootAlignedMm = 0;
+    double visibleRootAlignedMm = 0;
     // Reacquisition, per episode: a scored joint hidden for one or more
     // frames in a row that shows again before the last frame.
     int episodes = 0;
