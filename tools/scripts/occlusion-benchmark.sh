@@ -88,8 +88,8 @@ results="$out/results.md"
 {
     echo "# Tracking through occlusion ($(date -u +%Y-%m-%d), $(git -C "$root" rev-parse --short HEAD 2>/dev/null || echo unknown))"
     echo
-    echo "| sequence | config | hidden MPJPE (mm) | hidden, root-aligned (mm) | all joints MPJPE (mm) | visible MPJPE (mm) | visible, no occlusion (mm) | reacquired within 30 mm | mean / max time (s) | decision agreement |"
-    echo "|---|---|---:|---:|---:|---:|---:|---|---|---:|"
+    echo "| sequence | config | hidden MPJPE (mm) | hidden, root-aligned (mm) | all joints MPJPE (mm) | visible MPJPE (mm) | visible, no occlusion (mm) | hidden, no occlusion (mm) | reacquired within 30 mm | mean / max time (s) | decision agreement |"
+    echo "|---|---|---:|---:|---:|---:|---:|---:|---|---|---:|"
 } >"$results"
 
 for scenario in "${scenarios[@]}"; do
@@ -109,15 +109,21 @@ for scenario in "${scenarios[@]}"; do
     # Per run, one line per configuration: hidden all visible agreement root-aligned-hidden.
     declare -A got=()
     clean_sum=0
+    clean_hidden_sum=0
     for ((r = 1; r <= runs; r++)); do
         sigma=()
         suffix=""
         if [ "$r" -gt 1 ]; then sigma=(--set "presmooth_sigma=${sigmas[r - 1]}"); suffix="-r$r"; fi
         logged "$out/$name-clean-track$suffix.log" "$bin" track --sequence "$clean" --basis "$basis" \
             --out "$clean/tracked$suffix.bvh" --quiet ${sigma[@]+"${sigma[@]}"} ${extra[@]+"${extra[@]}"}
-        clean_visible=$("$bin" eval --sequence "$clean" --tracked "$clean/tracked$suffix.bvh" \
-            --occlusion "$seq/occlusion.json" --hidden-why "$reasons" | awk '/^visible/ {print $5}')
+        # The clean track scored on the occluded sequence's joint-frames: its
+        # "hidden" is the error of the very joints the occluded sequence
+        # hides, tracked while they show, the floor a completion works from.
+        read -r clean_visible clean_hidden < <("$bin" eval --sequence "$clean" --tracked "$clean/tracked$suffix.bvh" \
+            --occlusion "$seq/occlusion.json" --hidden-why "$reasons" | awk '/^hidden/ {h = $5} /^visible/ {v = $5}
+                                                                         END {print v, h}')
         clean_sum=$(awk -v a="$clean_sum" -v b="$clean_visible" 'BEGIN { print a + b }')
+        clean_hidden_sum=$(awk -v a="$clean_hidden_sum" -v b="$clean_hidden" 'BEGIN { print a + b }')
         for config in "${configs[@]}"; do
             # shellcheck disable=SC2046
             logged "$out/$name-track-$config$suffix.log" "$bin" track --sequence "$seq" --basis "$basis" \
@@ -135,13 +141,14 @@ for scenario in "${scenarios[@]}"; do
         done
     done
     clean_visible=$(awk -v a="$clean_sum" -v n="$runs" 'BEGIN { printf "%.2f", a / n }')
+    clean_hidden=$(awk -v a="$clean_hidden_sum" -v n="$runs" 'BEGIN { printf "%.2f", a / n }')
     for config in "${configs[@]}"; do
         read -r hidden all visible agreement aligned range < <(printf '%s' "${got[$config]}" | awk '
             NF { h += $1; a += $2; v += $3; d += $4; r += $5; n++
                  if (n == 1 || $1 < lo) lo = $1; if (n == 1 || $1 > hi) hi = $1 }
             END { printf "%.2f %.2f %.2f %.1f%% %.2f %.0f–%.0f\n", h / n, a / n, v / n, d / n, r / n, lo, hi }')
         if [ "$runs" -gt 1 ]; then hidden="$hidden ($runs: $range)"; fi
-        row "$name" "$config" "$hidden" "$aligned" "$all" "$visible" "$clean_visible" "${got[$config-reacquired]}" \
+        row "$name" "$config" "$hidden" "$aligned" "$all" "$visible" "$clean_visible" "$clean_hidden" "${got[$config-reacquired]}" \
             "${got[$config-times]}" "$agreement" >>"$results"
     done
     unset got
