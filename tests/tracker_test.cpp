@@ -500,17 +500,15 @@ struct JumpRun {
     int recoveredFrames = 0;
 };
 
-JumpRun trackAJump(int reacquireInterval, bool recoverOnLoss = false)
+// `paint` draws over each frame, as trackRenderedWalk's.
+template <class Paint>
+JumpRun trackAJump(const TrackerConfig &config, Paint paint)
 {
     JumpRun run;
-    TrackerConfig config;
-    config.reacquireInterval = reacquireInterval;
-    config.recoverOnLoss = recoverOnLoss;
     const auto jump = [](int f, const Scene &scene, Pose &seen) {
         const Eigen::Vector3d side(800.0 / scene.shape.mmPerUnit, 0, 0);
         if (f >= 20) seen.translation[scene.layout.rootJoint()] += scene.camera.R.transpose() * side;
     };
-    const auto nothing = [](int, const Scene &, std::vector<std::uint8_t> &) {};
     const auto count = [&run](int f, const Scene &scene, const Pose &seen, const TrackResult &result) {
         if (result.reacquired) {
             ++run.reacquiredFrames;
@@ -521,8 +519,16 @@ JumpRun trackAJump(int reacquireInterval, bool recoverOnLoss = false)
         if (f == 19) run.hipsBeforeMm = hipsErrorMm(scene, seen);
         run.hipsAfterMm = hipsErrorMm(scene, seen);
     };
-    trackRenderedWalk(40, config, jump, nothing, count);
+    trackRenderedWalk(40, config, jump, paint, count);
     return run;
+}
+
+JumpRun trackAJump(int reacquireInterval, bool recoverOnLoss = false)
+{
+    TrackerConfig config;
+    config.reacquireInterval = reacquireInterval;
+    config.recoverOnLoss = recoverOnLoss;
+    return trackAJump(config, [](int, const Scene &, std::vector<std::uint8_t> &) {});
 }
 
 TEST(TrackerReacquire, APersonFarFromTheLostBodyIsFoundAgain)
@@ -643,38 +649,16 @@ TEST(TrackerOverlap, CountedOverTheWholeImageThePanelReportsLoss)
 // neither draw the body nor keep it from the person it lost.
 TEST(TrackerReacquire, APanelElsewhereDoesNotHideTheLostPerson)
 {
-    TrackerConfig config;
-    int panel0 = -1;
-    const auto stage = [&panel0](int f, const Scene &scene, Pose &seen) {
-        const int root = scene.layout.rootJoint();
-        const Eigen::Vector3d side(800.0 / scene.shape.mmPerUnit, 0, 0);
-        if (f >= 20) seen.translation[root] += scene.camera.R.transpose() * side;
-        if (f > 0) return;
-        // The quarter of the image on the side the person does not jump to.
-        WorldPose world;
-        forwardKinematics(scene.skeleton, seen, world);
-        Eigen::Vector2d before, after;
-        EXPECT_TRUE(scene.camera.project(scene.camera.toCamera(world.joint[root].t), before));
-        EXPECT_TRUE(scene.camera.project(
-            scene.camera.toCamera(world.joint[root].t + scene.camera.R.transpose() * side), after));
-        panel0 = after.x() > before.x() ? 0 : scene.camera.width - scene.camera.width / 4;
-    };
-    const auto panel = [&panel0](int f, const Scene &scene, std::vector<std::uint8_t> &luma) {
+    // The person stands right of the image's left quarter and jumps right.
+    const auto panel = [](int f, const Scene &scene, std::vector<std::uint8_t> &luma) {
         const int width = scene.camera.width, quarter = width / 4;
         if (f < 10) return;
         const int top = scene.camera.height / 10, bottom = scene.camera.height - top;
         for (int y = top; y < bottom; ++y)
-            for (int x = panel0; x < panel0 + quarter; ++x)
+            for (int x = 0; x < quarter; ++x)
                 if (y < top + 2 || y >= bottom - 2 || x % 8 < 2) luma[static_cast<std::size_t>(y) * width + x] = 250;
     };
-    JumpRun run;
-    const auto count = [&run](int f, const Scene &scene, const Pose &seen, const TrackResult &result) {
-        if (result.reacquired && run.firstReacquired < 0) run.firstReacquired = f;
-        run.reacquiredFrames += result.reacquired;
-        if (f == 19) run.hipsBeforeMm = hipsErrorMm(scene, seen);
-        run.hipsAfterMm = hipsErrorMm(scene, seen);
-    };
-    trackRenderedWalk(40, config, stage, panel, count);
+    const JumpRun run = trackAJump(TrackerConfig(), panel);
     ASSERT_FALSE(::testing::Test::HasFailure());
     std::printf("jump of 0.8 m at frame 20 beside a panel: hips %.0f mm before, %.0f mm at frame 39; reacquired in "
                 "%d frames, first at %d\n",
