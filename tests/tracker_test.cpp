@@ -531,18 +531,24 @@ JumpRun trackAJump(int reacquireInterval, bool recoverOnLoss = false)
     return trackAJump(config, [](int, const Scene &, std::vector<std::uint8_t> &) {});
 }
 
+// Tracked before the jump, found within the attempts of the first few
+// lost frames, and kept.
+void expectFoundAgain(const JumpRun &run, const char *scene)
+{
+    std::printf("jump of 0.8 m at frame 20%s: hips %.0f mm before, %.0f mm at frame 39; reacquired in %d frames, "
+                "first at %d\n",
+                scene, run.hipsBeforeMm, run.hipsAfterMm, run.reacquiredFrames, run.firstReacquired);
+    EXPECT_LT(run.hipsBeforeMm, 100.0);
+    EXPECT_GE(run.firstReacquired, 20);
+    EXPECT_LE(run.firstReacquired, 26);
+    EXPECT_LT(run.hipsAfterMm, 150.0);
+}
+
 TEST(TrackerReacquire, APersonFarFromTheLostBodyIsFoundAgain)
 {
     const JumpRun run = trackAJump(TrackerConfig().reacquireInterval);
     ASSERT_FALSE(::testing::Test::HasFailure());
-    std::printf("jump of 0.8 m at frame 20: hips %.0f mm before, %.0f mm at frame 39; reacquired in %d frames, "
-                "first at %d\n",
-                run.hipsBeforeMm, run.hipsAfterMm, run.reacquiredFrames, run.firstReacquired);
-    EXPECT_LT(run.hipsBeforeMm, 100.0);
-    // Found within the attempts of the first few lost frames, and kept.
-    EXPECT_GE(run.firstReacquired, 20);
-    EXPECT_LE(run.firstReacquired, 26);
-    EXPECT_LT(run.hipsAfterMm, 150.0);
+    expectFoundAgain(run, "");
 }
 
 TEST(TrackerReacquire, WithoutItTheSameJumpLeavesTheBodyBehind)
@@ -660,13 +666,7 @@ TEST(TrackerReacquire, APanelElsewhereDoesNotHideTheLostPerson)
     };
     const JumpRun run = trackAJump(TrackerConfig(), panel);
     ASSERT_FALSE(::testing::Test::HasFailure());
-    std::printf("jump of 0.8 m at frame 20 beside a panel: hips %.0f mm before, %.0f mm at frame 39; reacquired in "
-                "%d frames, first at %d\n",
-                run.hipsBeforeMm, run.hipsAfterMm, run.reacquiredFrames, run.firstReacquired);
-    EXPECT_LT(run.hipsBeforeMm, 100.0);
-    EXPECT_GE(run.firstReacquired, 20);
-    EXPECT_LE(run.firstReacquired, 26);
-    EXPECT_LT(run.hipsAfterMm, 150.0);
+    expectFoundAgain(run, " beside a panel");
 }
 
 // ---------------------------------------------------------------------------
