@@ -25,7 +25,7 @@ TEST(FirmwareConfig, ReadsEverySectionAndKeepsTheDefaultsOfAbsentKeys)
   "capture": {"width": 640, "height": 480, "fps": 25, "loop": true},
   "model": {"camera": "cam.json", "skeleton": "s.bvh", "shape": null, "basis": "b.etb", "completion": "paper"},
   "tracker": {"preset": "paper", "features": 400, "fixed": "LHipJoint", "band_pass": 0.5,
-              "balance_weight": 2, "reacquire_interval": 0},
+              "balance_weight": 2, "reacquire_interval": 0, "reacquire_period": 7},
   "output": {"bvh": "take.bvh", "vmc_port": 0, "stats_seconds": 2.5},
   "faults": {"reopen_max_ms": 2000},
   "run": {"max_frames": 12}
@@ -48,6 +48,7 @@ TEST(FirmwareConfig, ReadsEverySectionAndKeepsTheDefaultsOfAbsentKeys)
     EXPECT_DOUBLE_EQ(config->tracker.bandPass, 0.5);
     EXPECT_DOUBLE_EQ(config->tracker.balanceWeight, 2);
     EXPECT_EQ(config->tracker.reacquireInterval, 0);
+    EXPECT_EQ(config->tracker.reacquirePeriod, 7);
     EXPECT_STREQ(config->output.bvh, "take.bvh");
     EXPECT_STREQ(config->output.json, "-");  // default
     EXPECT_EQ(config->output.vmcPort, 0);
@@ -187,6 +188,8 @@ TEST(FirmwareConfig, LimitsNameTheirCapacity)
                 ":1:32: 'tracker.balance_weight' = -2 is outside -1..1000");
     expectLimit("lim-reacquire", "{\"tracker\": {\"reacquire_interval\": 1001}}",
                 ":1:36: 'tracker.reacquire_interval' = 1001 is outside -1..1000");
+    expectLimit("lim-period", "{\"tracker\": {\"reacquire_period\": -2}}",
+                ":1:34: 'tracker.reacquire_period' = -2 is outside -1..1000");
     expectLimit("lim-height", "{\"capture\": {\"height\": 481}}",
                 ":1:24: 'capture.height' = 481 is outside 16..kMaxImageHeight = 480");
     expectLimit("lim-bytes", "{\"source\": \"" + std::string(kMaxJsonBytes, ' ') + "\"}",

@@ -437,15 +437,17 @@ TEST(TrackerClip, ABandPassAnExposureDeadBandOrABalanceOutOfRangeIsRefused)
     expectRefused("reacquireOverlap", &TrackerConfig::reacquireOverlap, {-0.1f, 1.5f, std::nanf("")});
     expectRefused("reacquireGain", &TrackerConfig::reacquireGain, {0.0f, 1.5f, std::nanf("")});
     expectRefused("overlapMargin", &TrackerConfig::overlapMargin, {-0.1f, 101.0f, std::nanf("")});
-    for (int bad : {-1, 1001}) {
-        TrackerConfig config;
-        config.reacquireInterval = bad;
-        const Status st =
-            scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
-        ASSERT_FALSE(st.isOk()) << "reacquireInterval = " << bad;
-        EXPECT_EQ(st.code(), -ERANGE);
-        EXPECT_NE(std::strstr(st.message(), "reacquireInterval"), nullptr) << st.message();
-    }
+    for (int bad : {-1, 1001})
+        for (auto [name, field] : {std::pair{"reacquireInterval", &TrackerConfig::reacquireInterval},
+                                   std::pair{"reacquirePeriod", &TrackerConfig::reacquirePeriod}}) {
+            TrackerConfig config;
+            config.*field = bad;
+            const Status st =
+                scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
+            ASSERT_FALSE(st.isOk()) << name << " = " << bad;
+            EXPECT_EQ(st.code(), -ERANGE);
+            EXPECT_NE(std::strstr(st.message(), name), nullptr) << st.message();
+        }
 }
 
 // ---------------------------------------------------------------------------
@@ -579,7 +581,58 @@ TEST(TrackerReacquire, RecoveryOnLossReacquiresWhenTheAttemptsAreOff)
 TEST(TrackerReacquire, ThePapersConfigurationHasNone)
 {
     EXPECT_EQ(TrackerConfig::paper().reacquireInterval, 0);
+    EXPECT_EQ(TrackerConfig::paper().reacquirePeriod, 0);
     EXPECT_GT(TrackerConfig().reacquireInterval, 0);
+    EXPECT_GT(TrackerConfig().reacquirePeriod, 0);
+}
+
+// The fair-fit check (TrackerConfig::reacquirePeriod) on 131_01's standing
+// person, whom the body fits: it runs every period, on its own count, and
+// takes nothing, and a check that takes nothing leaves no trace: the track
+// is the same to the bit as without checks.
+struct CheckRun {
+    std::vector<int> tried, taken;
+    Pose last;
+    int joints = 0;
+    float lowestFit = 1.0f;  // from frame 5 on, once the background is learnt
+};
+
+CheckRun trackStanding(int reacquirePeriod)
+{
+    CheckRun run;
+    TrackerConfig config;
+    config.reacquirePeriod = reacquirePeriod;
+    const auto still = [](int, const Scene &, Pose &) {};
+    const auto nothing = [](int, const Scene &, std::vector<std::uint8_t> &) {};
+    const auto watch = [&run](int f, const Scene &scene, const Pose &, const TrackResult &result) {
+        if (result.reacquireTried) run.tried.push_back(f);
+        if (f >= 5) run.lowestFit = std::min(run.lowestFit, result.silhouetteOverlap);
+        if (result.reacquired) run.taken.push_back(f);
+        run.last = scene.tracker->pose();
+        run.joints = scene.skeleton.jointCount();
+    };
+    trackRenderedWalk(36, config, still, nothing, watch);
+    return run;
+}
+
+TEST(TrackerReacquire, AFairFitIsCheckedEveryPeriodAndAnUntakenCheckChangesNothing)
+{
+    const CheckRun checked = trackStanding(10);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    const CheckRun unchecked = trackStanding(0);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    std::printf("standing, fit from frame 5 at least %.2f: checked at", checked.lowestFit);
+    for (int f : checked.tried) std::printf(" %d", f);
+    std::printf("\n");
+    EXPECT_GE(checked.lowestFit, TrackerConfig().reacquireOverlap);
+    EXPECT_EQ(checked.tried, (std::vector<int>{10, 20, 30}));
+    EXPECT_TRUE(checked.taken.empty());
+    EXPECT_TRUE(unchecked.tried.empty());
+    ASSERT_GT(checked.joints, 0);
+    for (int j = 0; j < checked.joints; ++j) {
+        EXPECT_EQ(checked.last.rotation[j].coeffs(), unchecked.last.rotation[j].coeffs()) << "joint " << j;
+        EXPECT_EQ(checked.last.translation[j], unchecked.last.translation[j]) << "joint " << j;
+    }
 }
 
 // ---------------------------------------------------------------------------

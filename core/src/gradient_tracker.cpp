@@ -45,6 +45,7 @@ TrackerConfig TrackerConfig::paper()
     c.groundDepthWeight = 0.0f;
     c.balanceWeight = 0.0f;
     c.reacquireInterval = 0;
+    c.reacquirePeriod = 0;
     c.recoverOnLoss = false;
     c.loss = RobustLoss::None;
     return c;
@@ -76,6 +77,8 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     if (!(config.overlapMargin >= 0.0f && config.overlapMargin <= 100.0f))
         return Status::error(ERANGE, "tracker overlapMargin = %g outside 0..100",
                              static_cast<double>(config.overlapMargin));
+    if (config.reacquirePeriod < 0 || config.reacquirePeriod > 1000)
+        return Status::error(ERANGE, "tracker reacquirePeriod = %d outside 0..1000 (0: off)", config.reacquirePeriod);
     if (!(config.reacquireOverlap >= 0.0f && config.reacquireOverlap <= 1.0f))
         return Status::error(ERANGE, "tracker reacquireOverlap = %g outside 0..1",
                              static_cast<double>(config.reacquireOverlap));
@@ -170,6 +173,7 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     frame_ = 0;
     failingFrames_ = 0;
     framesSinceReacquire_ = 0;
+    framesSinceFairCheck_ = 0;
     for (int s = 0; s < sampleCount_; ++s) textureValid_[s] = previousValid_[s] = false;
     for (int c = 0; c < kMaxCapsules; ++c) {
         capsuleObserved_[c] = true;
@@ -1587,13 +1591,20 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
         failingFrames_ = 0;
     }
     ++framesSinceReacquire_;
+    ++framesSinceFairCheck_;
     // Foreground the body leaves unexplained anywhere may be the person it
     // lost: re-acquisition is tried on the whole image's IoU, and at once
-    // when loss is declared and recoverOnLoss asks for it.
-    const bool due = config_.reacquireInterval > 0 && fit.image >= 0 && fit.image < config_.reacquireOverlap &&
-                     framesSinceReacquire_ >= config_.reacquireInterval;
-    if (due || (result.lost && config_.recoverOnLoss)) {
-        framesSinceReacquire_ = 0;
+    // when loss is declared and recoverOnLoss asks for it. At a fair fit it
+    // is tried less often, on its own count, so that a check never delays
+    // the attempt a falling fit asks for.
+    const bool poor = fit.image >= 0 && fit.image < config_.reacquireOverlap;
+    const bool due = config_.reacquireInterval > 0 && poor && framesSinceReacquire_ >= config_.reacquireInterval;
+    const bool check = config_.reacquireInterval > 0 && config_.reacquirePeriod > 0 && fit.image >= 0 && !poor &&
+                       framesSinceFairCheck_ >= config_.reacquirePeriod;
+    if (due || check || (result.lost && config_.recoverOnLoss)) {
+        if (check && !result.lost) framesSinceFairCheck_ = 0;
+        else framesSinceReacquire_ = 0;
+        result.reacquireTried = true;
         const int root = layout_.rootJoint();
         const Eigen::Vector3d solvedRoot = pose_.translation[root];
         const Reacquisition taken = reacquire();

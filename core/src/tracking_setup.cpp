@@ -76,6 +76,7 @@ constexpr Setting kSettings[] = {
     {"max_features", nullptr, &TrackerConfig::maxFeatures},
     {"levels", nullptr, &TrackerConfig::levels},
     {"reacquire_interval", nullptr, &TrackerConfig::reacquireInterval},
+    {"reacquire_period", nullptr, &TrackerConfig::reacquirePeriod},
 };
 
 constexpr int kSettingCount = sizeof kSettings / sizeof kSettings[0];

@@ -57,6 +57,7 @@ int fields(DaemonConfig &c, Field *out)
         {"tracker.band_pass", Type::Number, &c.tracker.bandPass, 0, 0, 1},
         {"tracker.balance_weight", Type::Number, &c.tracker.balanceWeight, 0, -1, 1000},
         {"tracker.reacquire_interval", Type::Integer, &c.tracker.reacquireInterval, 0, -1, 1000},
+        {"tracker.reacquire_period", Type::Integer, &c.tracker.reacquirePeriod, 0, -1, 1000},
         {"output.json", Type::String, c.output.json, sizeof(c.output.json), 0, 0, "kMaxConfigString"},
         {"output.json_pose", Type::Boolean, &c.output.jsonPose, 0, 0, 0},
         {"output.bvh", Type::String, c.output.bvh, sizeof(c.output.bvh), 0, 0, "kMaxConfigString"},

@@ -140,6 +140,7 @@ Status Daemon::loadModel()
     trackerConfig_.bandPass = static_cast<float>(config_.tracker.bandPass);
     if (config_.tracker.balanceWeight >= 0) trackerConfig_.balanceWeight = static_cast<float>(config_.tracker.balanceWeight);
     if (config_.tracker.reacquireInterval >= 0) trackerConfig_.reacquireInterval = config_.tracker.reacquireInterval;
+    if (config_.tracker.reacquirePeriod >= 0) trackerConfig_.reacquirePeriod = config_.tracker.reacquirePeriod;
     ET_TRY(tracker_.configure(skeleton_, shape_, layout_, camera_, trackerConfig_, nullptr));
 
     // The basis: a file, or the built-in one when it fits the skeleton.

@@ -99,6 +99,7 @@ std::string jsonLine(const Skeleton &skeleton, const ParameterLayout &layout, co
     json.key("exposure"), json.number(r.exposure);
     json.key("lost"), json.boolean(r.lost);
     json.key("recovered"), json.boolean(r.recovered);
+    json.key("reacquire_tried"), json.boolean(r.reacquireTried);
     json.key("reacquired"), json.boolean(r.reacquired);
     json.key("observed");
     json.beginArray(true);

@@ -13,8 +13,8 @@
 # (the default), 0.69, 0.71, 0.72, 0.68, 0.73, 0.67, 0.74, and reports the
 # mean over the runs with their range: the tracker is chaotic, and one run
 # cannot tell a 10 % change from chance. --configs picks configurations
-# (default, no-limits, no-texture, balance, paper, band-pass, no-reacquire;
-# comma-separated).
+# (default, no-limits, no-texture, balance, paper, band-pass, no-reacquire,
+# no-fair-check; comma-separated).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
@@ -137,9 +137,11 @@ track_timeout=600
 # brightness terms on a difference of Gaussians (docs/tracker.md, "Band-pass
 # brightness"), off by default. balance: with the balance term
 # (docs/tracker.md, "Balance"), off by default. no-reacquire: the default
-# without re-acquisition (docs/tracker.md, "Re-acquisition").
+# without re-acquisition (docs/tracker.md, "Re-acquisition"). no-fair-check:
+# the default without re-acquisition's checks at a fair fit (docs/tracker.md,
+# "Re-acquisition at a fair fit").
 configs=("default|" "no-limits|" "no-texture|--no-texture" "balance|--set balance_weight=4" "paper|--config paper"
-    "band-pass|--set band_pass=1" "no-reacquire|--set reacquire_interval=0")
+    "band-pass|--set band_pass=1" "no-reacquire|--set reacquire_interval=0" "no-fair-check|--set reacquire_period=0")
 if [ -n "$only_configs" ]; then
     chosen=()
     for entry in "${configs[@]}"; do

@@ -260,6 +260,13 @@ struct TrackerConfig {
     int reacquireInterval = 5;
     float reacquireOverlap = 0.5f;
     float reacquireGain = 0.9f;
+    // The same attempt every reacquirePeriod frames while the IoU is at or
+    // above reacquireOverlap, on a count of its own: a posture can be
+    // wrong where the silhouette still fits (both legs of the model on one
+    // leg of the person), and the fit of a small person is rarely better
+    // than 0.7 (docs/tracker.md, "Re-acquisition at a fair fit"). 0: off;
+    // nothing with reacquireInterval 0.
+    int reacquirePeriod = 10;
 
     // Occlusion: a segment (capsule) is not observed when most of it is out
     // of the image or behind another body part, or when most of its points
@@ -301,6 +308,7 @@ struct TrackResult {
     float exposure = 1;            // the frame's exposure ÷ the background model's (1 when not measured)
     bool lost = false;
     bool recovered = false;        // loss declared, and re-acquisition took a candidate (recoverOnLoss)
+    bool reacquireTried = false;   // re-acquisition ran this frame (poor fit, fair-fit check, or loss)
     bool reacquired = false;       // re-acquisition took another posture or moved the body (reacquireInterval)
     int featuresPerCapsule[kMaxCapsules] = {};
     // Per segment: observed after this frame, and the share of its points
@@ -463,6 +471,7 @@ private:
     ImageBuffer<std::uint8_t, kMaxImagePixels> mask_;
     int failingFrames_ = 0;
     int framesSinceReacquire_ = 0;
+    int framesSinceFairCheck_ = 0;  // reacquirePeriod's count
     double initialFill_ = 0;  // fill() of the initial pose's body mask
     bool capsuleObserved_[kMaxCapsules] = {};
     // Frames left during which each cell is known to show an occluder.

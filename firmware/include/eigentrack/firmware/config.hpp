@@ -51,6 +51,7 @@ struct DaemonConfig {
         double bandPass = 0.0;  // TrackerConfig::bandPass: 1 for a scene whose light changes
         double balanceWeight = -1.0;  // TrackerConfig::balanceWeight; −1: the preset's (0)
         int reacquireInterval = -1;   // TrackerConfig::reacquireInterval; −1: the preset's (5; paper 0)
+        int reacquirePeriod = -1;     // TrackerConfig::reacquirePeriod; −1: the preset's (10; paper 0)
     } tracker;
     struct Output {
         char json[kMaxConfigString] = "-";  // "-": standard output; "": none
