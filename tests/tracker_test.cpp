@@ -410,44 +410,37 @@ TEST(TrackerClip, ExposureThatDriftsIsMeasuredAndTakenOut)
     EXPECT_GT(uncompensated.mpjpeMm.mean, 1.3 * compensated.mpjpeMm.mean);
 }
 
+// Each value of the setting must be refused with ERANGE and its name.
+template <class T>
+void expectRefused(const Scene &scene, const char *name, T TrackerConfig::*setting, std::initializer_list<T> values)
+{
+    for (T bad : values) {
+        TrackerConfig config;
+        config.*setting = bad;
+        const Status st =
+            scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
+        ASSERT_FALSE(st.isOk()) << name << " = " << bad;
+        EXPECT_EQ(st.code(), -ERANGE);
+        EXPECT_NE(std::strstr(st.message(), name), nullptr) << st.message();
+    }
+}
+
 TEST(TrackerClip, ABandPassAnExposureDeadBandOrABalanceOutOfRangeIsRefused)
 {
     host::Motion still = cmuWalk();
     still.frames.resize(1);
     Scene scene;
     ASSERT_NO_FATAL_FAILURE(makeScene(still, host::FramingOptions(), scene));
-    // Each value of the setting must be refused with ERANGE and its name.
-    const auto expectRefused = [&](const char *name, float TrackerConfig::*setting,
-                                   std::initializer_list<float> values) {
-        for (float bad : values) {
-            TrackerConfig config;
-            config.*setting = bad;
-            const Status st =
-                scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
-            ASSERT_FALSE(st.isOk()) << name << " = " << bad;
-            EXPECT_EQ(st.code(), -ERANGE);
-            EXPECT_NE(std::strstr(st.message(), name), nullptr) << st.message();
-        }
-    };
-    expectRefused("bandPass", &TrackerConfig::bandPass, {-0.1f, 1.5f, std::nanf("")});
-    expectRefused("exposureDeadband", &TrackerConfig::exposureDeadband, {-0.01f, 0.6f, std::nanf("")});
-    expectRefused("balanceWeight", &TrackerConfig::balanceWeight, {-1.0f, 2000.0f, std::nanf("")});
-    expectRefused("balanceDeadZone", &TrackerConfig::balanceDeadZone, {-0.01f, 1.5f, std::nanf("")});
-    expectRefused("balanceContactFraction", &TrackerConfig::balanceContactFraction, {0.0f, 0.6f, std::nanf("")});
-    expectRefused("reacquireOverlap", &TrackerConfig::reacquireOverlap, {-0.1f, 1.5f, std::nanf("")});
-    expectRefused("reacquireGain", &TrackerConfig::reacquireGain, {0.0f, 1.5f, std::nanf("")});
-    expectRefused("overlapMargin", &TrackerConfig::overlapMargin, {-0.1f, 101.0f, std::nanf("")});
-    for (int bad : {-1, 1001})
-        for (auto [name, field] : {std::pair{"reacquireInterval", &TrackerConfig::reacquireInterval},
-                                   std::pair{"reacquirePeriod", &TrackerConfig::reacquirePeriod}}) {
-            TrackerConfig config;
-            config.*field = bad;
-            const Status st =
-                scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config, nullptr);
-            ASSERT_FALSE(st.isOk()) << name << " = " << bad;
-            EXPECT_EQ(st.code(), -ERANGE);
-            EXPECT_NE(std::strstr(st.message(), name), nullptr) << st.message();
-        }
+    expectRefused(scene, "bandPass", &TrackerConfig::bandPass, {-0.1f, 1.5f, std::nanf("")});
+    expectRefused(scene, "exposureDeadband", &TrackerConfig::exposureDeadband, {-0.01f, 0.6f, std::nanf("")});
+    expectRefused(scene, "balanceWeight", &TrackerConfig::balanceWeight, {-1.0f, 2000.0f, std::nanf("")});
+    expectRefused(scene, "balanceDeadZone", &TrackerConfig::balanceDeadZone, {-0.01f, 1.5f, std::nanf("")});
+    expectRefused(scene, "balanceContactFraction", &TrackerConfig::balanceContactFraction, {0.0f, 0.6f, std::nanf("")});
+    expectRefused(scene, "reacquireOverlap", &TrackerConfig::reacquireOverlap, {-0.1f, 1.5f, std::nanf("")});
+    expectRefused(scene, "reacquireGain", &TrackerConfig::reacquireGain, {0.0f, 1.5f, std::nanf("")});
+    expectRefused(scene, "overlapMargin", &TrackerConfig::overlapMargin, {-0.1f, 101.0f, std::nanf("")});
+    expectRefused(scene, "reacquireInterval", &TrackerConfig::reacquireInterval, {-1, 1001});
+    expectRefused(scene, "reacquirePeriod", &TrackerConfig::reacquirePeriod, {-1, 1001});
 }
 
 // ---------------------------------------------------------------------------
