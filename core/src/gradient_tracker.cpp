@@ -1599,10 +1599,10 @@ Status GradientTracker::track(const ImageView<const std::uint8_t> &frame, TrackR
     // the attempt a falling fit asks for.
     const bool poor = fit.image >= 0 && fit.image < config_.reacquireOverlap;
     const bool due = config_.reacquireInterval > 0 && poor && framesSinceReacquire_ >= config_.reacquireInterval;
-    const bool check = config_.reacquireInterval > 0 && config_.reacquirePeriod > 0 && fit.image >= 0 && !poor &&
-                       framesSinceFairCheck_ >= config_.reacquirePeriod;
+    const bool check = config_.reacquireInterval > 0 && config_.reacquirePeriod > 0 &&
+                       fit.image >= config_.reacquireOverlap && framesSinceFairCheck_ >= config_.reacquirePeriod;
     if (due || check || (result.lost && config_.recoverOnLoss)) {
-        if (check && !result.lost) framesSinceFairCheck_ = 0;
+        if (check) framesSinceFairCheck_ = 0;
         else framesSinceReacquire_ = 0;
         result.reacquireTried = true;
         const int root = layout_.rootJoint();
