@@ -104,13 +104,15 @@ Pose poseOfFrame(const host::Motion &motion, int frame)
 // the first frame's true pose and scores the tracked motion.
 host::Evaluation trackRendered(Scene &scene, const host::Motion &truth,
                                const host::RenderOptions &render = host::RenderOptions(),
-                               const std::function<void(int, const TrackResult &)> &onFrame = {})
+                               const std::function<void(int, const TrackResult &)> &onFrame = {},
+                               const std::function<void(int)> &beforeFrame = {})
 {
     const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera, render);
     host::Motion tracked = truth;
     std::vector<std::uint8_t> luma;
     for (int f = 0; f < truth.frameCount(); ++f) {
         renderer.render(poseOfFrame(truth, f), f, luma);
+        if (f > 0 && beforeFrame) beforeFrame(f);
         TrackResult result;
         const Status st = f == 0 ? scene.tracker->initialize(view(luma), poseOfFrame(truth, 0))
                                  : scene.tracker->track(view(luma), result);
@@ -349,6 +351,71 @@ TEST(TrackerClip, TracksTwoSecondsOfWalkingWithinTheMeasuredBound)
                 kWidth, kHeight, evaluation.mpjpeMm.mean, evaluation.mpjpeMm.median, evaluation.mpjpeMm.p95,
                 evaluation.mpjpeMm.max, evaluation.localAngleDeg.mean);
     EXPECT_LT(evaluation.mpjpeMm.mean, kClipMpjpeBoundMm);
+}
+
+// One step from a perfect past (GradientTracker::reseed, the diagnostic of
+// eigentrack track --one-step): the same 2 s, every frame tracked from the
+// true poses of the two frames before it, so each frame's error is what one
+// solve adds. Measured when reseed came (session 17): 11.1 mm, against
+// 18.8 mm for leaving each frame at the truth of the one before (the motion
+// of a frame, slow here: the walk starts). The bound is 1.5 times the
+// measurement, and the solve must take out at least a quarter of the
+// frame's motion (it took out 41%).
+constexpr double kMeasuredOneStepMpjpeMm = 11.1;
+
+TEST(TrackerReseed, OneStepFromTheTruthAddsLessThanAFramesMotion)
+{
+    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
+    truth.frames.resize(60);
+    Scene scene;
+    ASSERT_NO_FATAL_FAILURE(makeScene(truth, host::FramingOptions(), scene));
+    ASSERT_NO_FATAL_FAILURE(configure(scene, TrackerConfig()));
+    GradientTracker &tracker = *scene.tracker;
+    const host::Evaluation oneStep = trackRendered(scene, truth, host::RenderOptions(), {}, [&](int f) {
+        const Status st = tracker.reseed(poseOfFrame(truth, f - 1), poseOfFrame(truth, std::max(f - 2, 0)));
+        ASSERT_TRUE(st.isOk()) << st.message();
+        // The body is where it was put, to the bit.
+        for (int j = 0; j < scene.skeleton.jointCount(); ++j)
+            ASSERT_EQ(tracker.pose().rotation[j].coeffs(), poseOfFrame(truth, f - 1).rotation[j].coeffs());
+    });
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    host::Motion held = truth;
+    for (int f = 1; f < held.frameCount(); ++f) held.frames[f] = truth.frames[f - 1];
+    host::EvaluationOptions options;
+    options.mmPerUnit = scene.shape.mmPerUnit;
+    const host::Evaluation still = host::evaluate(truth, held, options);
+    std::printf("one step on 2 s of 131_01 at %dx%d: MPJPE mean %.1f mm (p95 %.1f); a frame's motion %.1f mm\n",
+                kWidth, kHeight, oneStep.mpjpeMm.mean, oneStep.mpjpeMm.p95, still.mpjpeMm.mean);
+    EXPECT_LT(oneStep.mpjpeMm.mean, 1.5 * kMeasuredOneStepMpjpeMm);
+    EXPECT_LT(oneStep.mpjpeMm.mean, 0.75 * still.mpjpeMm.mean);
+}
+
+TEST(TrackerReseed, IsRefusedBeforeTheFirstFrameAndForAPoseThatIsNotFinite)
+{
+    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
+    truth.frames.resize(2);
+    Scene scene;
+    ASSERT_NO_FATAL_FAILURE(makeScene(truth, host::FramingOptions(), scene));
+    ASSERT_NO_FATAL_FAILURE(configure(scene, TrackerConfig()));
+    const Pose pose = poseOfFrame(truth, 0);
+    Status st = scene.tracker->reseed(pose, pose);
+    EXPECT_FALSE(st.isOk());
+    EXPECT_EQ(st.code(), -EINVAL);
+    EXPECT_NE(std::strstr(st.message(), "before the first frame"), nullptr) << st.message();
+
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera, host::RenderOptions());
+    std::vector<std::uint8_t> luma;
+    renderer.render(pose, 0, luma);
+    ASSERT_TRUE(scene.tracker->initialize(view(luma), pose).isOk());
+    Pose broken = pose;
+    const int knee = scene.skeleton.find("LeftKnee");
+    ASSERT_GE(knee, 0);
+    broken.rotation[knee].w() = NAN;
+    st = scene.tracker->reseed(pose, broken);
+    EXPECT_FALSE(st.isOk());
+    EXPECT_NE(std::strstr(st.message(), "LeftKnee"), nullptr) << st.message();
+    // Refused, it changed nothing.
+    EXPECT_EQ(scene.tracker->pose().rotation[knee].coeffs(), pose.rotation[knee].coeffs());
 }
 
 // The same clip with the brightness terms on the band-pass

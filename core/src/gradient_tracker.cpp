@@ -171,6 +171,7 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     groundAsk_ = 0;
     groundActive_ = false;
     frame_ = 0;
+    initialized_ = true;
     failingFrames_ = 0;
     framesSinceReacquire_ = 0;
     framesSinceFairCheck_ = 0;
@@ -1188,7 +1189,37 @@ GradientTracker::SilhouetteOverlap GradientTracker::measureOverlap()
     return overlap;
 }
 
+Status GradientTracker::reseed(const Pose &current, const Pose &previous)
+{
+    if (!initialized_) return Status::error(EINVAL, "tracker reseed before the first frame (initialize)");
+    for (int j = 0; j < skeleton_.jointCount(); ++j)
+        if (!current.translation[j].allFinite() || !current.rotation[j].coeffs().allFinite() ||
+            !previous.translation[j].allFinite() || !previous.rotation[j].coeffs().allFinite())
+            return Status::error(EINVAL, "tracker reseed: joint %s is not finite", skeleton_.joint(j).name);
+    pose_ = current;
+    previousPose_ = previous;
+    // The motion before `previous` is unknown: the same again, so that a
+    // steady walk carries on as it would have.
+    const int root = layout_.rootJoint();
+    previousRootVelocity_ = current.translation[root] - previous.translation[root];
+    forwardKinematics(skeleton_, pose_, world_);
+    body_.update(shape_, world_, camera_);
+    // The pyramid still holds the last frame.
+    rememberBrightness(false);
+    return Status::ok();
+}
+
 void GradientTracker::rememberFrame(bool keyframe)
+{
+    rememberBrightness(keyframe);
+    if (frame_ > 0) {
+        rasterizeBodyMask(body_, config_.backgroundMarginPx, mask_.view());
+        background_.update(pyramid_.level(0), mask_.view(), config_.backgroundRate, config_.backgroundStillGrey,
+                           config_.backgroundStillFrames);
+    }
+}
+
+void GradientTracker::rememberBrightness(bool keyframe)
 {
     updateVisibility();
     const float rate = config_.textureRefreshRate;
@@ -1219,11 +1250,6 @@ void GradientTracker::rememberFrame(bool keyframe)
         } else if (keyframe) {
             for (int k = 0; k < config_.levels; ++k) texture_[s][k] += rate * (values[k] - texture_[s][k]);
         }
-    }
-    if (frame_ > 0) {
-        rasterizeBodyMask(body_, config_.backgroundMarginPx, mask_.view());
-        background_.update(pyramid_.level(0), mask_.view(), config_.backgroundRate, config_.backgroundStillGrey,
-                           config_.backgroundStillFrames);
     }
 }
 

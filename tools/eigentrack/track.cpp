@@ -223,6 +223,16 @@ int run(const host::CommandLine &cl)
     poseFromChannels(skeleton, init.data(), pose);
     std::vector<double> channels(init), reference(init);
 
+    // --one-step: every frame is tracked from the truth of the two frames
+    // before it, so the output is the error one frame adds to a perfect
+    // past (docs/tracker.md, "The one-step error").
+    const bool oneStep = cl.flagSet("one-step");
+    const auto truthPose = [&](int f) {
+        Pose p;
+        poseFromChannels(skeleton, skeletonMotion.frames[initFrame + f].data(), p);
+        return p;
+    };
+
     const int total = session->video.frameCount();
     const int maxFrames = cl.has("max-frames") ? cl.getInt("max-frames") : (1 << 30);
     std::vector<double> times;
@@ -234,6 +244,14 @@ int run(const host::CommandLine &cl)
         check(st);
         PostureFrame result;
         const auto t0 = std::chrono::steady_clock::now();
+        if (oneStep && f > 0) {
+            if (initFrame + f >= skeletonMotion.frameCount())
+                throw std::runtime_error(skeletonPath + ": --one-step needs the true pose of frame " + std::to_string(f) +
+                                         " but the MOTION ends at frame " +
+                                         std::to_string(skeletonMotion.frameCount() - 1 - initFrame));
+            check(session->tracker.reseed(truthPose(f - 1), truthPose(f >= 2 ? f - 2 : f - 1)),
+                  video + ": frame " + std::to_string(f));
+        }
         if (f == 0) check(session->posture.initialize(session->frame.view(), pose), video + ": frame 0");
         else check(session->posture.track(session->frame.view(), result), video + ": frame " + std::to_string(f));
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -294,6 +312,8 @@ int track(int argc, char **argv)
         .option("fixed", "comma-separated joints to keep at their initial rotation")
         .option("features", "feature points per frame")
         .option("set", "NAME=VALUE: a numeric tracker setting (docs/tracker.md; repeatable)")
+        .flag("one-step", "diagnostic: track every frame from the skeleton MOTION's true poses of the two frames "
+                          "before it (the output scores the error one frame adds; docs/tracker.md)")
         .option("levels", "pyramid levels (default: from the image width, 2 at 320x240, 3 at 640x480)")
         .option("max-frames", "stop after this many frames")
         .flag("no-texture", "disable the texture-memory (drift) term")

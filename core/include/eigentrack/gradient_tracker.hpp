@@ -331,6 +331,13 @@ public:
     Status track(const ImageView<const std::uint8_t> &frame, TrackResult &result);
 
     const Pose &pose() const { return pose_; }
+    // Puts the body at `current`, with `previous` as the frame before it
+    // (the motion the next prediction carries on), as if the last frame had
+    // been tracked there: the brightness of the surface points is sampled
+    // again from the last frame at the new pose. For an estimate from
+    // outside (a detector) and for the one-step error (eigentrack track
+    // --one-step, docs/tracker.md). Between frames, after initialize().
+    Status reseed(const Pose &current, const Pose &previous);
     // Replaces the rotations of the joints the last frame did not observe
     // (their completion); observed joints and the root are kept.
     void setHiddenRotations(const Pose &completed);
@@ -408,6 +415,9 @@ private:
     };
     SilhouetteOverlap measureOverlap();
     void rememberFrame(bool keyframe);
+    // The brightness half of rememberFrame: visibility at the current pose,
+    // each visible point's previous brightness, its texture memory.
+    void rememberBrightness(bool keyframe);
     void assessSegments(TrackResult &result);
     bool inOccluder(double u, double v) const;
     void markOccluder(double u, double v);
@@ -447,6 +457,7 @@ private:
 
     // State.
     int frame_ = 0;
+    bool initialized_ = false;
     Pose pose_, previousPose_, keyframePose_, initialPose_;
     // The root's displacement in the frame before the last (the last one is
     // pose_ − previousPose_).
