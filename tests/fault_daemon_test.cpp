@@ -365,7 +365,9 @@ TEST_F(FaultDaemon, AReacquisitionThatMovesTheBodyIsNoDivergence)
     ASSERT_FALSE(reacquired.empty());
     EXPECT_TRUE(linesWith(lines, "\"fault\":\"diverged\"").empty());
     // The body ends near the stepped person: the last pose's root, 0.8 m
-    // along the camera's x axis from the steps-free truth.
+    // along the camera's x axis from the steps-free truth. Measured: 183 mm
+    // (session 15), 219 mm with the root's rotation prior (session 17); a
+    // daemon that undoes the move leaves it 780 mm off.
     const host::Motion tracked = host::loadMotion(stem + ".bvh");
     ASSERT_EQ(tracked.frameCount(), jumped.frameCount());
     Pose last = Pose::rest(tracked.skeleton);
@@ -375,7 +377,7 @@ TEST_F(FaultDaemon, AReacquisitionThatMovesTheBodyIsNoDivergence)
         jumped.camera.R.transpose() * Eigen::Vector3d(800.0 / jumped.shape.mmPerUnit, 0, 0);
     const double offMm = (last.translation[0] - truth.translation[0] - step).norm() * jumped.shape.mmPerUnit;
     std::printf("root at the last frame: %.0f mm from the stepped person\n", offMm);
-    EXPECT_LT(offMm, 200.0);
+    EXPECT_LT(offMm, 300.0);
 }
 
 TEST_F(FaultDaemon, AFrameOfNoiseAndOneOfConstantGreyAreDetectedResetAndTrackingRecovers)

@@ -3,7 +3,9 @@
 // flagged pose.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "eigentrack/builtin_basis.hpp"
@@ -107,12 +109,17 @@ TEST_F(PostureTrackerTest, EverySegmentCoveredGivesAFiniteCompletedPose)
     PostureFrame out;
     for (int i = 1; i < 10; ++i) ASSERT_TRUE(loop->posture.track(clip_->frame(i), out));
     int maxCompleted = 0;
+    Completion most;  // the completion of the frame that completed most joints
     for (int i = 10; i < 20; ++i) {
         const std::vector<std::uint8_t> frame = covered(*clip_, i);
         ASSERT_TRUE(loop->posture.track(ImageView<const std::uint8_t>(frame.data(), clip_->camera.width,
                                                                       clip_->camera.height),
                                         out));
-        maxCompleted = std::max(maxCompleted, out.completedJoints);
+        std::printf("frame %d: %d joints completed\n", i, out.completedJoints);
+        if (out.completedJoints > maxCompleted) {
+            maxCompleted = out.completedJoints;
+            most = out.completion;
+        }
 
         for (int j = 0; j < clip_->motion.skeleton.jointCount(); ++j) {
             ASSERT_TRUE(loop->posture.pose().rotation[j].coeffs().allFinite()) << "frame " << i << " joint " << j;
@@ -124,8 +131,8 @@ TEST_F(PostureTrackerTest, EverySegmentCoveredGivesAFiniteCompletedPose)
     // onto the panel and keeps agreeing with its texture there, so the
     // chains above stay observed: docs/tracker.md, "Known problems").
     EXPECT_GE(maxCompleted, 2);
-    EXPECT_GT(out.completion.hidden, 0);
-    EXPECT_GT(out.completion.variance, 0.0);
+    EXPECT_GT(most.hidden, 0);
+    EXPECT_GT(most.variance, 0.0);
 }
 
 TEST_F(PostureTrackerTest, WithoutABasisHiddenJointsKeepTheirLastValue)

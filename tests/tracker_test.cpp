@@ -507,6 +507,9 @@ TEST(TrackerClip, ABandPassAnExposureDeadBandOrABalanceOutOfRangeIsRefused)
     expectRefused(scene, "reacquireGain", &TrackerConfig::reacquireGain, {0.0f, 1.5f, std::nanf("")});
     expectRefused(scene, "overlapMargin", &TrackerConfig::overlapMargin, {-0.1f, 101.0f, std::nanf("")});
     expectRefused(scene, "reacquireInterval", &TrackerConfig::reacquireInterval, {-1, 1001});
+    expectRefused(scene, "motionPriorWeight", &TrackerConfig::motionPriorWeight, {-0.01f, 1001.0f, std::nanf("")});
+    expectRefused(scene, "rootRotationPriorWeight", &TrackerConfig::rootRotationPriorWeight,
+                  {-0.01f, 1001.0f, std::nanf("")});
     expectRefused(scene, "reacquirePeriod", &TrackerConfig::reacquirePeriod, {-1, 1001});
 }
 

@@ -77,6 +77,12 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     if (!(config.overlapMargin >= 0.0f && config.overlapMargin <= 100.0f))
         return Status::error(ERANGE, "tracker overlapMargin = %g outside 0..100",
                              static_cast<double>(config.overlapMargin));
+    if (!(config.motionPriorWeight >= 0.0f && config.motionPriorWeight <= 1000.0f))
+        return Status::error(ERANGE, "tracker motionPriorWeight = %g outside 0..1000",
+                             static_cast<double>(config.motionPriorWeight));
+    if (!(config.rootRotationPriorWeight >= 0.0f && config.rootRotationPriorWeight <= 1000.0f))
+        return Status::error(ERANGE, "tracker rootRotationPriorWeight = %g outside 0..1000",
+                             static_cast<double>(config.rootRotationPriorWeight));
     if (config.reacquirePeriod < 0 || config.reacquirePeriod > 1000)
         return Status::error(ERANGE, "tracker reacquirePeriod = %d outside 0..1000 (0: off)", config.reacquirePeriod);
     if (!(config.reacquireOverlap >= 0.0f && config.reacquireOverlap <= 1.0f))
@@ -964,10 +970,11 @@ void GradientTracker::addPriorRows(const Pose &predicted)
     if (transInfo <= 0) transInfo = 1;
 
     if (config_.useMotionPrior) {
-        const double w = config_.motionPriorWeight * rotInfo;
         for (int j = 0; j < skeleton_.jointCount(); ++j) {
             const int o = layout_.rotationOffset(j);
             if (o < 0) continue;
+            const double w =
+                (j == layout_.rootJoint() ? config_.rootRotationPriorWeight : config_.motionPriorWeight) * rotInfo;
             const Eigen::Vector3d d = logRotation(predicted.rotation[j].inverse() * pose_.rotation[j]);
             for (int a = 0; a < 3; ++a) {
                 A_(o + a, o + a) += w;

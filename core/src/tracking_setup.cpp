@@ -41,6 +41,7 @@ constexpr Setting kSettings[] = {
     {"translation_jitter", &TrackerConfig::translationJitter, nullptr},
     {"velocity_damping", &TrackerConfig::velocityDamping, nullptr},
     {"motion_prior_weight", &TrackerConfig::motionPriorWeight, nullptr},
+    {"root_rotation_prior_weight", &TrackerConfig::rootRotationPriorWeight, nullptr},
     {"joint_limit_weight", &TrackerConfig::jointLimitWeight, nullptr},
     {"robust_k", &TrackerConfig::robustK, nullptr},
     {"damping", &TrackerConfig::damping, nullptr},

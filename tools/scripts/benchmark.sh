@@ -139,9 +139,11 @@ track_timeout=600
 # (docs/tracker.md, "Balance"), off by default. no-reacquire: the default
 # without re-acquisition (docs/tracker.md, "Re-acquisition"). no-fair-check:
 # the default without re-acquisition's checks at a fair fit (docs/tracker.md,
-# "Re-acquisition at a fair fit").
+# "Re-acquisition at a fair fit"). no-root-inertia: the root's rotation with
+# the other joints' motion prior (docs/tracker.md, "The root's inertia").
 configs=("default|" "no-limits|" "no-texture|--no-texture" "balance|--set balance_weight=4" "paper|--config paper"
-    "band-pass|--set band_pass=1" "no-reacquire|--set reacquire_interval=0" "no-fair-check|--set reacquire_period=0")
+    "band-pass|--set band_pass=1" "no-reacquire|--set reacquire_interval=0" "no-fair-check|--set reacquire_period=0"
+    "no-root-inertia|--set root_rotation_prior_weight=0.02")
 if [ -n "$only_configs" ]; then
     chosen=()
     for entry in "${configs[@]}"; do
