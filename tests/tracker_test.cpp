@@ -36,6 +36,14 @@ const host::Motion &cmuWalk()
     return motion;
 }
 
+// The first frames of 131_01 (start, walk, stop) at 30 fps.
+host::Motion walkStart(int frames)
+{
+    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
+    truth.frames.resize(frames);
+    return truth;
+}
+
 // Geodesic angle between two rotations, degrees.
 double angleBetweenDeg(const Eigen::Quaterniond &a, const Eigen::Quaterniond &b)
 {
@@ -339,8 +347,7 @@ constexpr double kClipMpjpeBoundMm = 1.5 * kMeasuredClipMpjpeMm;
 
 TEST(TrackerClip, TracksTwoSecondsOfWalkingWithinTheMeasuredBound)
 {
-    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
-    truth.frames.resize(60);
+    const host::Motion truth = walkStart(60);
     Scene scene;
     ASSERT_NO_FATAL_FAILURE(makeScene(truth, host::FramingOptions(), scene));
     ASSERT_NO_FATAL_FAILURE(configure(scene, TrackerConfig()));
@@ -365,8 +372,7 @@ constexpr double kMeasuredOneStepMpjpeMm = 11.1;
 
 TEST(TrackerReseed, OneStepFromTheTruthAddsLessThanAFramesMotion)
 {
-    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
-    truth.frames.resize(60);
+    const host::Motion truth = walkStart(60);
     Scene scene;
     ASSERT_NO_FATAL_FAILURE(makeScene(truth, host::FramingOptions(), scene));
     ASSERT_NO_FATAL_FAILURE(configure(scene, TrackerConfig()));
@@ -392,8 +398,7 @@ TEST(TrackerReseed, OneStepFromTheTruthAddsLessThanAFramesMotion)
 
 TEST(TrackerReseed, IsRefusedBeforeTheFirstFrameAndForAPoseThatIsNotFinite)
 {
-    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
-    truth.frames.resize(2);
+    const host::Motion truth = walkStart(2);
     Scene scene;
     ASSERT_NO_FATAL_FAILURE(makeScene(truth, host::FramingOptions(), scene));
     ASSERT_NO_FATAL_FAILURE(configure(scene, TrackerConfig()));
@@ -427,8 +432,7 @@ constexpr double kMeasuredBandPassClipMpjpeMm = 88.8;
 
 TEST(TrackerClip, TheBandPassTracksTheSameClipWithinItsMeasuredBound)
 {
-    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
-    truth.frames.resize(60);
+    const host::Motion truth = walkStart(60);
     Scene scene;
     ASSERT_NO_FATAL_FAILURE(makeScene(truth, host::FramingOptions(), scene));
     TrackerConfig config;
@@ -446,8 +450,7 @@ TEST(TrackerClip, TheBandPassTracksTheSameClipWithinItsMeasuredBound)
 // model and takes it out; without that the background turns to foreground.
 TEST(TrackerClip, ExposureThatDriftsIsMeasuredAndTakenOut)
 {
-    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
-    truth.frames.resize(60);
+    const host::Motion truth = walkStart(60);
     host::RenderOptions render;
     render.exposureDrift = 0.2;
     render.exposurePeriodFrames = 60;
@@ -527,8 +530,7 @@ TEST(TrackerClip, ABandPassAnExposureDeadBandOrABalanceOutOfRangeIsRefused)
 template <class Stage, class Paint, class Observe>
 bool trackRenderedWalk(int frames, const TrackerConfig &config, Stage stage, Paint paint, Observe observe)
 {
-    host::Motion truth = host::resampleMotion(cmuWalk(), 30);
-    truth.frames.resize(frames);
+    const host::Motion truth = walkStart(frames);
     Scene scene;
     makeScene(truth, host::FramingOptions(), scene);
     configure(scene, config);
