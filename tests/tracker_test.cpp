@@ -510,6 +510,7 @@ TEST(TrackerClip, ABandPassAnExposureDeadBandOrABalanceOutOfRangeIsRefused)
     expectRefused(scene, "reacquireGain", &TrackerConfig::reacquireGain, {0.0f, 1.5f, std::nanf("")});
     expectRefused(scene, "overlapMargin", &TrackerConfig::overlapMargin, {-0.1f, 101.0f, std::nanf("")});
     expectRefused(scene, "reacquireInterval", &TrackerConfig::reacquireInterval, {-1, 1001});
+    expectRefused(scene, "groundMinMeasurements", &TrackerConfig::groundMinMeasurements, {0, 2 * kMaxCapsules + 1});
     expectRefused(scene, "motionPriorWeight", &TrackerConfig::motionPriorWeight, {-0.01f, 1001.0f, std::nanf("")});
     expectRefused(scene, "rootRotationPriorWeight", &TrackerConfig::rootRotationPriorWeight,
                   {-0.01f, 1001.0f, std::nanf("")});

@@ -83,6 +83,9 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     if (!(config.rootRotationPriorWeight >= 0.0f && config.rootRotationPriorWeight <= 1000.0f))
         return Status::error(ERANGE, "tracker rootRotationPriorWeight = %g outside 0..1000",
                              static_cast<double>(config.rootRotationPriorWeight));
+    if (config.groundMinMeasurements < 1 || config.groundMinMeasurements > 2 * kMaxCapsules)
+        return Status::error(ERANGE, "tracker groundMinMeasurements = %d outside 1..%d", config.groundMinMeasurements,
+                             2 * kMaxCapsules);
     if (config.reacquirePeriod < 0 || config.reacquirePeriod > 1000)
         return Status::error(ERANGE, "tracker reacquirePeriod = %d outside 0..1000 (0: off)", config.reacquirePeriod);
     if (!(config.reacquireOverlap >= 0.0f && config.reacquireOverlap <= 1.0f))
@@ -917,7 +920,7 @@ void GradientTracker::measureGround(const Eigen::Vector3d *ends, const double *b
         ++found;
     }
     if (found == 0) return;
-    if (!agree) ask = shift = 0;
+    if (!agree || found < config_.groundMinMeasurements) ask = shift = 0;
     // A foot misplaced sideways finds another limb's edge: a far edge pulls
     // no harder than one at groundMaxShift. Both this cap and the gate
     // below are fractions of the distance: what they stand against is the

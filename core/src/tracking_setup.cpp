@@ -78,6 +78,7 @@ constexpr Setting kSettings[] = {
     {"levels", nullptr, &TrackerConfig::levels},
     {"reacquire_interval", nullptr, &TrackerConfig::reacquireInterval},
     {"reacquire_period", nullptr, &TrackerConfig::reacquirePeriod},
+    {"ground_min_measurements", nullptr, &TrackerConfig::groundMinMeasurements},
 };
 
 constexpr int kSettingCount = sizeof kSettings / sizeof kSettings[0];

@@ -149,6 +149,12 @@ struct TrackerConfig {
     // open the cue; at 0.03 it could and did (a standing child waving
     // pulled 8 cm towards the camera, 35 → 89 mm).
     float groundContactFraction = 0.01f;
+    // End spheres on the floor that must measure before the cue pulls. One
+    // foot's edge alone is also what a foot the model has misplaced sees
+    // (another limb's edge, a moving light's false foreground under it),
+    // and with a stiff root it pulled a standing person 650 mm nearer
+    // (docs/tracker.md, "Two measurements for the ground cue").
+    int groundMinMeasurements = 2;
     // Balance: a person who stands keeps the centre of mass (the capsules'
     // volumes) over the feet. Along the floor's share of the optical axis,
     // the one direction the image barely sees, the horizontal distance from
