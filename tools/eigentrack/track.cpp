@@ -243,7 +243,6 @@ int run(const host::CommandLine &cl)
         if (isEndOfStream(st)) break;
         check(st);
         PostureFrame result;
-        const auto t0 = std::chrono::steady_clock::now();
         if (oneStep && f > 0) {
             if (initFrame + f >= skeletonMotion.frameCount())
                 throw std::runtime_error(skeletonPath + ": --one-step needs the true pose of frame " + std::to_string(f) +
@@ -252,6 +251,7 @@ int run(const host::CommandLine &cl)
             check(session->tracker.reseed(truthPose(f - 1), truthPose(f >= 2 ? f - 2 : f - 1)),
                   video + ": frame " + std::to_string(f));
         }
+        const auto t0 = std::chrono::steady_clock::now();
         if (f == 0) check(session->posture.initialize(session->frame.view(), pose), video + ": frame 0");
         else check(session->posture.track(session->frame.view(), result), video + ": frame " + std::to_string(f));
         const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -179,10 +179,9 @@ struct TrackerConfig {
     float velocityDamping = 0.6f;  // predicted velocity = damping × last velocity
     float motionPriorWeight = 0.02f;  // relative to the mean information of the image terms
     // The same for the root's rotation, which the whole body's rows turn:
-    // any term's small bias anywhere ends up there, and from the side its
-    // turn about the vertical moves the body along the optical axis, which
-    // the image barely sees. A trunk turns slowly; 30 × motionPriorWeight
-    // was measured best (docs/tracker.md, "The root's inertia").
+    // any term's small bias anywhere ends up there, while a trunk turns
+    // slowly. 30 × motionPriorWeight was measured best, on all three axes
+    // (docs/tracker.md, "The root's inertia").
     float rootRotationPriorWeight = 0.6f;
     // The root's predicted velocity: velocityDamping × its last one, rising
     // to translationDamping × it when the last two displacements agree in
