@@ -23,6 +23,13 @@ float medianOf(float *values, int n)
 // round(fromLevel(x, level)) in integers, so no float rounding near a border.
 constexpr int levelZeroPixel(int x, int level) { return (x << level) + ((1 << level) >> 1); }
 
+// Refuses a setting outside [lo, hi], NaN included.
+Status checkRange(const char *name, double value, double lo, double hi)
+{
+    if (value >= lo && value <= hi) return Status::ok();
+    return Status::error(ERANGE, "tracker %s = %g outside %g..%g", name, value, lo, hi);
+}
+
 }  // namespace
 
 int pyramidLevelsFor(int imageWidth)
@@ -58,39 +65,22 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     if (config.levels < 0 || config.levels > kMaxPyramidLevels)
         return Status::error(ERANGE, "tracker levels = %d outside 0..kMaxPyramidLevels = %d (0: from the image width)",
                              config.levels, kMaxPyramidLevels);
-    if (!(config.bandPass >= 0.0f && config.bandPass <= 1.0f))
-        return Status::error(ERANGE, "tracker bandPass = %g outside 0..1", static_cast<double>(config.bandPass));
-    if (!(config.exposureDeadband >= 0.0f && config.exposureDeadband <= 0.5f))
-        return Status::error(ERANGE, "tracker exposureDeadband = %g outside 0..0.5",
-                             static_cast<double>(config.exposureDeadband));
-    if (!(config.balanceWeight >= 0.0f && config.balanceWeight <= 1000.0f))
-        return Status::error(ERANGE, "tracker balanceWeight = %g outside 0..1000",
-                             static_cast<double>(config.balanceWeight));
-    if (!(config.balanceDeadZone >= 0.0f && config.balanceDeadZone <= 1.0f))
-        return Status::error(ERANGE, "tracker balanceDeadZone = %g outside 0..1",
-                             static_cast<double>(config.balanceDeadZone));
+    ET_TRY(checkRange("bandPass", config.bandPass, 0.0, 1.0));
+    ET_TRY(checkRange("exposureDeadband", config.exposureDeadband, 0.0, 0.5));
+    ET_TRY(checkRange("balanceWeight", config.balanceWeight, 0.0, 1000.0));
+    ET_TRY(checkRange("balanceDeadZone", config.balanceDeadZone, 0.0, 1.0));
     if (!(config.balanceContactFraction > 0.0f && config.balanceContactFraction <= 0.5f))
         return Status::error(ERANGE, "tracker balanceContactFraction = %g outside (0, 0.5]",
                              static_cast<double>(config.balanceContactFraction));
     if (config.reacquireInterval < 0 || config.reacquireInterval > 1000)
         return Status::error(ERANGE, "tracker reacquireInterval = %d outside 0..1000 (0: off)", config.reacquireInterval);
-    if (!(config.overlapMargin >= 0.0f && config.overlapMargin <= 100.0f))
-        return Status::error(ERANGE, "tracker overlapMargin = %g outside 0..100",
-                             static_cast<double>(config.overlapMargin));
-    if (!(config.motionPriorWeight >= 0.0f && config.motionPriorWeight <= 1000.0f))
-        return Status::error(ERANGE, "tracker motionPriorWeight = %g outside 0..1000",
-                             static_cast<double>(config.motionPriorWeight));
-    if (!(config.rootRotationPriorWeight >= 0.0f && config.rootRotationPriorWeight <= 1000.0f))
-        return Status::error(ERANGE, "tracker rootRotationPriorWeight = %g outside 0..1000",
-                             static_cast<double>(config.rootRotationPriorWeight));
-    if (config.groundMinMeasurements < 1 || config.groundMinMeasurements > 2 * kMaxCapsules)
-        return Status::error(ERANGE, "tracker groundMinMeasurements = %d outside 1..%d", config.groundMinMeasurements,
-                             2 * kMaxCapsules);
+    ET_TRY(checkRange("overlapMargin", config.overlapMargin, 0.0, 100.0));
+    ET_TRY(checkRange("motionPriorWeight", config.motionPriorWeight, 0.0, 1000.0));
+    ET_TRY(checkRange("rootRotationPriorWeight", config.rootRotationPriorWeight, 0.0, 1000.0));
+    ET_TRY(checkRange("groundMinMeasurements", config.groundMinMeasurements, 1, 2 * kMaxCapsules));
     if (config.reacquirePeriod < 0 || config.reacquirePeriod > 1000)
         return Status::error(ERANGE, "tracker reacquirePeriod = %d outside 0..1000 (0: off)", config.reacquirePeriod);
-    if (!(config.reacquireOverlap >= 0.0f && config.reacquireOverlap <= 1.0f))
-        return Status::error(ERANGE, "tracker reacquireOverlap = %g outside 0..1",
-                             static_cast<double>(config.reacquireOverlap));
+    ET_TRY(checkRange("reacquireOverlap", config.reacquireOverlap, 0.0, 1.0));
     if (!(config.reacquireGain > 0.0f && config.reacquireGain <= 1.0f))
         return Status::error(ERANGE, "tracker reacquireGain = %g outside (0, 1]",
                              static_cast<double>(config.reacquireGain));
@@ -180,7 +170,6 @@ Status GradientTracker::initialize(const ImageView<const std::uint8_t> &frame, c
     groundAsk_ = 0;
     groundActive_ = false;
     frame_ = 0;
-    initialized_ = true;
     failingFrames_ = 0;
     framesSinceReacquire_ = 0;
     framesSinceFairCheck_ = 0;
@@ -1201,7 +1190,9 @@ GradientTracker::SilhouetteOverlap GradientTracker::measureOverlap()
 
 Status GradientTracker::reseed(const Pose &current, const Pose &previous)
 {
-    if (!initialized_) return Status::error(EINVAL, "tracker reseed before the first frame (initialize)");
+    // The floor is measured by the first initialize() after configure(),
+    // which also fills the pyramid the memories are sampled from.
+    if (!floorKnown_) return Status::error(EINVAL, "tracker reseed before the first frame (initialize)");
     for (int j = 0; j < skeleton_.jointCount(); ++j)
         if (!current.translation[j].allFinite() || !current.rotation[j].coeffs().allFinite() ||
             !previous.translation[j].allFinite() || !previous.rotation[j].coeffs().allFinite())

@@ -468,7 +468,6 @@ private:
 
     // State.
     int frame_ = 0;
-    bool initialized_ = false;
     Pose pose_, previousPose_, keyframePose_, initialPose_;
     // The root's displacement in the frame before the last (the last one is
     // pose_ − previousPose_).
