@@ -19,6 +19,7 @@
 #include "eigentrack/host/evaluation.hpp"
 #include "eigentrack/host/framing.hpp"
 #include "eigentrack/host/motion.hpp"
+#include "eigentrack/host/pose_offset.hpp"
 #include "eigentrack/host/renderer.hpp"
 #include "eigentrack/pose.hpp"
 #include "test_data.hpp"
@@ -394,6 +395,44 @@ TEST(TrackerReseed, OneStepFromTheTruthAddsLessThanAFramesMotion)
                 kWidth, kHeight, oneStep.mpjpeMm.mean, oneStep.mpjpeMm.p95, still.mpjpeMm.mean);
     EXPECT_LT(oneStep.mpjpeMm.mean, 1.5 * kMeasuredOneStepMpjpeMm);
     EXPECT_LT(oneStep.mpjpeMm.mean, 0.75 * still.mpjpeMm.mean);
+}
+
+// The contraction (docs/tracker.md): both poses put 10° off the truth at
+// every joint, the solve has to pull the body back towards the truth,
+// against the prediction alone (no iterations) from the same poses. Measured
+// when it came (session 18): 0.75 of the prediction's error (0.79 without
+// temporalTrustSigmas; the dev loop's renders: 0.68 and 0.75).
+constexpr double kMeasuredContraction = 0.75;
+
+TEST(TrackerReseed, OneSolvePullsABodyPutOffTheTruthBack)
+{
+    const host::Motion truth = walkStart(30);
+    const auto offsetTrack = [&](const TrackerConfig &config) {
+        Scene scene;
+        makeScene(truth, host::FramingOptions(), scene);
+        configure(scene, config);
+        host::PoseOffset offset;
+        offset.rotationRad = 10 * M_PI / 180;
+        return trackRendered(scene, truth, host::RenderOptions(), {}, [&](int f) {
+            Pose current = poseOfFrame(truth, f - 1), previous = poseOfFrame(truth, std::max(f - 2, 0));
+            offset.seed = static_cast<std::uint32_t>(f);
+            host::applyPoseOffset(scene.skeleton, scene.layout, offset, current, previous);
+            const Status st = scene.tracker->reseed(current, previous);
+            ASSERT_TRUE(st.isOk()) << st.message();
+        });
+    };
+    const host::Evaluation solved = offsetTrack(TrackerConfig());
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    TrackerConfig still;
+    for (int &n : still.iterations) n = 0;
+    const host::Evaluation predicted = offsetTrack(still);
+    ASSERT_FALSE(::testing::Test::HasFailure());
+    const double contraction = solved.mpjpeMm.mean / predicted.mpjpeMm.mean;
+    std::printf("10 degrees off on 1 s of 131_01: the prediction %.1f mm, one solve %.1f mm (%.2f)\n",
+                predicted.mpjpeMm.mean, solved.mpjpeMm.mean, contraction);
+    // 10° at every joint puts the body about 100 mm off (measured 99.7).
+    EXPECT_GT(predicted.mpjpeMm.mean, 40.0);
+    EXPECT_LT(contraction, 1.15 * kMeasuredContraction);
 }
 
 TEST(TrackerReseed, IsRefusedBeforeTheFirstFrameAndForAPoseThatIsNotFinite)

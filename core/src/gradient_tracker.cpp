@@ -43,6 +43,7 @@ TrackerConfig TrackerConfig::paper()
 {
     TrackerConfig c;
     c.useTexture = false;
+    c.temporalTrustSigmas = 0;
     c.useSilhouette = false;
     c.useMotionPrior = false;
     c.useJointLimits = false;
@@ -81,6 +82,7 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
     if (config.reacquirePeriod < 0 || config.reacquirePeriod > 1000)
         return Status::error(ERANGE, "tracker reacquirePeriod = %d outside 0..1000 (0: off)", config.reacquirePeriod);
     ET_TRY(checkRange("reacquireOverlap", config.reacquireOverlap, 0.0, 1.0));
+    ET_TRY(checkRange("temporalTrustSigmas", config.temporalTrustSigmas, 0.0, 100.0));
     if (!(config.reacquireGain > 0.0f && config.reacquireGain <= 1.0f))
         return Status::error(ERANGE, "tracker reacquireGain = %g outside (0, 1]",
                              static_cast<double>(config.reacquireGain));
@@ -493,7 +495,14 @@ int GradientTracker::buildImageRows(int level, float &sigmaOut)
         if (!sampled_[i]) continue;
         float w = 0, wr = 0;
         if (!std::isnan(residualT_[i])) {
-            const float wt = config_.temporalWeight * robustWeight(residualT_[i], sigmaT);
+            float wt = config_.temporalWeight * robustWeight(residualT_[i], sigmaT);
+            const int smp = features_[i].sample;
+            if (config_.useTexture && config_.temporalTrustSigmas > 0 && textureValid_[smp]) {
+                const int c = features_[i].capsule;
+                const float d = (previous_[smp][level] - (gain_[c] * texture_[smp][level] + bias_[c])) /
+                                (config_.temporalTrustSigmas * sigmaX);
+                wt /= 1.0f + d * d;
+            }
             w += wt;
             wr += wt * residualT_[i];
         }

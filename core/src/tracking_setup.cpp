@@ -18,6 +18,7 @@ struct Setting {
 
 constexpr Setting kSettings[] = {
     {"temporal_weight", &TrackerConfig::temporalWeight, nullptr},
+    {"temporal_trust_sigmas", &TrackerConfig::temporalTrustSigmas, nullptr},
     {"texture_weight", &TrackerConfig::textureWeight, nullptr},
     {"texture_refresh_rate", &TrackerConfig::textureRefreshRate, nullptr},
     {"silhouette_weight", &TrackerConfig::silhouetteWeight, nullptr},

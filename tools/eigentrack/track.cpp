@@ -20,6 +20,7 @@
 #include "eigentrack/json.hpp"
 #include "eigentrack/host/joint_limits_io.hpp"
 #include "eigentrack/host/motion.hpp"
+#include "eigentrack/host/pose_offset.hpp"
 #include "eigentrack/shape.hpp"
 #include "eigentrack/y4m.hpp"
 
@@ -226,7 +227,27 @@ int run(const host::CommandLine &cl)
     // --one-step: every frame is tracked from the truth of the two frames
     // before it, so the output is the error one frame adds to a perfect
     // past (docs/tracker.md, "The one-step error").
-    const bool oneStep = cl.flagSet("one-step");
+    // --one-step-offset puts a known error into both poses
+    // (host::applyPoseOffset): the output then shows how far one solve
+    // pulls an error back (docs/tracker.md, "The contraction").
+    const bool oneStep = cl.flagSet("one-step") || cl.has("one-step-offset");
+    host::PoseOffset offset;
+    if (cl.has("one-step-offset")) {
+        const std::string spec = cl.get("one-step-offset");
+        char *end = nullptr;
+        const double deg = std::strtod(spec.c_str(), &end);
+        bool parsed = end != spec.c_str();
+        double mm = 0;
+        if (parsed && *end == ',') {
+            const char *mmText = end + 1;
+            mm = std::strtod(mmText, &end);
+            parsed = end != mmText;
+        }
+        if (!parsed || *end != '\0' || !(deg >= 0 && deg <= 180) || !(mm >= 0 && mm <= 1e4))
+            throw std::runtime_error("--one-step-offset: '" + spec + "' is not DEG[,MM] with 0 <= DEG <= 180 and 0 <= MM <= 10000");
+        offset.rotationRad = deg * M_PI / 180;
+        offset.rootTranslation = mm / shape.mmPerUnit;
+    }
     const auto truthPose = [&](int f) {
         Pose p;
         poseFromChannels(skeleton, skeletonMotion.frames[initFrame + f].data(), p);
@@ -248,8 +269,12 @@ int run(const host::CommandLine &cl)
                 throw std::runtime_error(skeletonPath + ": --one-step needs the true pose of frame " + std::to_string(f) +
                                          " but the MOTION ends at frame " +
                                          std::to_string(skeletonMotion.frameCount() - 1 - initFrame));
-            check(session->tracker.reseed(truthPose(f - 1), truthPose(f >= 2 ? f - 2 : f - 1)),
-                  video + ": frame " + std::to_string(f));
+            Pose current = truthPose(f - 1), previous = truthPose(f >= 2 ? f - 2 : f - 1);
+            if (offset.rotationRad > 0 || offset.rootTranslation > 0) {
+                offset.seed = static_cast<std::uint32_t>(f);
+                host::applyPoseOffset(skeleton, *layout, offset, current, previous);
+            }
+            check(session->tracker.reseed(current, previous), video + ": frame " + std::to_string(f));
         }
         const auto t0 = std::chrono::steady_clock::now();
         if (f == 0) check(session->posture.initialize(session->frame.view(), pose), video + ": frame 0");
@@ -314,6 +339,8 @@ int track(int argc, char **argv)
         .option("set", "NAME=VALUE: a numeric tracker setting (docs/tracker.md; repeatable)")
         .flag("one-step", "diagnostic: track every frame from the skeleton MOTION's true poses of the two frames "
                           "before it (the output scores the error one frame adds; docs/tracker.md)")
+        .option("one-step-offset", "DEG[,MM]: --one-step with both true poses moved by DEG about a random axis at "
+                                   "every free joint and MM at the root (how far one solve pulls an error back)")
         .option("levels", "pyramid levels (default: from the image width, 2 at 320x240, 3 at 640x480)")
         .option("max-frames", "stop after this many frames")
         .flag("no-texture", "disable the texture-memory (drift) term")

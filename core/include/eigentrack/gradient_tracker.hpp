@@ -103,6 +103,13 @@ struct TrackerConfig {
     // Terms of the normal equations.
     bool useTemporal = true;   // brightness constancy against the previous frame
     float temporalWeight = 1.0f;
+    // A frame-to-frame row carries its point's last sample forward: if that
+    // sample was off the point's surface (it disagreed with the texture
+    // memory), the row holds the body where it was wrong. Its weight is
+    // divided by 1 + (d / (temporalTrustSigmas × σ))², d the last sample's
+    // disagreement, σ the texture rows' robust scale ("The contraction").
+    // 0: every row at full weight, as before 2026-12-25.
+    float temporalTrustSigmas = 2.0f;
     bool useTexture = true;    // brightness against the remembered texture (drift term)
     float textureWeight = 1.0f;
     float textureRefreshRate = 0.1f;  // blend of the texture memory on confident frames
