@@ -400,9 +400,9 @@ TEST(TrackerReseed, OneStepFromTheTruthAddsLessThanAFramesMotion)
 // The contraction (docs/tracker.md): both poses put 10° off the truth at
 // every joint, the solve has to pull the body back towards the truth,
 // against the prediction alone (no iterations) from the same poses. Measured
-// when it came (session 18): 0.75 of the prediction's error (0.79 without
-// temporalTrustSigmas; the dev loop's renders: 0.68 and 0.75).
-constexpr double kMeasuredContraction = 0.75;
+// when it came (session 18): 0.79 of the prediction's error (0.75 with
+// temporalTrustSigmas 2; the dev loop's renders: 0.75 and 0.68).
+constexpr double kMeasuredContraction = 0.79;
 
 TEST(TrackerReseed, OneSolvePullsABodyPutOffTheTruthBack)
 {

@@ -108,8 +108,10 @@ struct TrackerConfig {
     // memory), the row holds the body where it was wrong. Its weight is
     // divided by 1 + (d / (temporalTrustSigmas × σ))², d the last sample's
     // disagreement, σ the texture rows' robust scale ("The contraction").
-    // 0: every row at full weight, as before 2026-12-25.
-    float temporalTrustSigmas = 2.0f;
+    // 0 (off): 2 tracks the clips better, but a body under a cover then
+    // loses the rows that held it still and is dragged onto the cover, so
+    // the cover test no longer sees it.
+    float temporalTrustSigmas = 0.0f;
     bool useTexture = true;    // brightness against the remembered texture (drift term)
     float textureWeight = 1.0f;
     float textureRefreshRate = 0.1f;  // blend of the texture memory on confident frames
