@@ -108,9 +108,8 @@ struct TrackerConfig {
     // memory), the row holds the body where it was wrong. Its weight is
     // divided by 1 + (d / (temporalTrustSigmas × σ))², d the last sample's
     // disagreement, σ the texture rows' robust scale ("The contraction").
-    // 0 (off): 2 tracks the clips better, but a body under a cover then
-    // loses the rows that held it still and is dragged onto the cover, so
-    // the cover test no longer sees it.
+    // 0 (off): 2 tracks the clips better, but the segment decisions of the
+    // cover tests (posture_tracker_test) no longer hold with it.
     float temporalTrustSigmas = 0.0f;
     bool useTexture = true;    // brightness against the remembered texture (drift term)
     float textureWeight = 1.0f;
