@@ -49,8 +49,9 @@ TEST(PoseOffset, TurnsEveryFreeJointByTheAngleAndMovesTheRootByTheDistance)
     for (int j = 0; j < skeleton.jointCount(); ++j) {
         const bool free = truth.layout.rotationOffset(j) >= 0;
         const double expected = free ? 0.2 : 0.0;
-        EXPECT_NEAR(angleBetween(truth.current.rotation[j], off.current.rotation[j]), expected, 1e-9) << skeleton.joint(j).name;
-        EXPECT_NEAR(angleBetween(truth.previous.rotation[j], off.previous.rotation[j]), expected, 1e-9) << skeleton.joint(j).name;
+        const char *name = skeleton.joint(j).name;
+        EXPECT_NEAR(angleBetween(truth.current.rotation[j], off.current.rotation[j]), expected, 1e-9) << name;
+        EXPECT_NEAR(angleBetween(truth.previous.rotation[j], off.previous.rotation[j]), expected, 1e-9) << name;
         // The same turn for both: the change between the two poses is the
         // truth's, seen from the turned frame.
         const Eigen::Quaterniond turn = truth.current.rotation[j].inverse() * off.current.rotation[j];

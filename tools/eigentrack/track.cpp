@@ -244,7 +244,8 @@ int run(const host::CommandLine &cl)
             parsed = end != mmText;
         }
         if (!parsed || *end != '\0' || !(deg >= 0 && deg <= 180) || !(mm >= 0 && mm <= 1e4))
-            throw std::runtime_error("--one-step-offset: '" + spec + "' is not DEG[,MM] with 0 <= DEG <= 180 and 0 <= MM <= 10000");
+            throw std::runtime_error("--one-step-offset: '" + spec +
+                                     "' is not DEG[,MM] with 0 <= DEG <= 180 and 0 <= MM <= 10000");
         offset.rotationRad = deg * M_PI / 180;
         offset.rootTranslation = mm / shape.mmPerUnit;
     }
