@@ -53,13 +53,22 @@ fi
 # once. CMU's built-in basis (131_02 + 131_03) has not seen 131_01.
 bandai_data="$root/../shared/data/mocap/bandai-1"
 heldout="$out/bandai-heldout.etb"
-if [ ! -f "$heldout" ] || [ "$bin" -nt "$heldout" ]; then
-    mkdir -p "$out"
-    grep -v -x -F -e dataset-1_walk_normal_001.bvh -e dataset-1_bow_normal_001.bvh -e dataset-1_bye_normal_001.bvh \
-        -e dataset-1_kick_normal_001.bvh -e dataset-1_dance-short_normal_001.bvh -e dataset-1_punch_normal_002.bvh \
-        "$root/data/split/bandai-train.txt" >"$out/bandai-train-heldout.txt"
-    "$bin" train --list "$out/bandai-train-heldout.txt" --data "$bandai_data" --rate 30 --out "$heldout" \
-        >"$out/train-heldout.log" 2>&1 || { echo "dev-loop: training $heldout failed (see $out/train-heldout.log)" >&2; exit 1; }
+# Loops started side by side after a rebuild would all train it at once and
+# read each other's half-written file: the first trains under the lock, the
+# others find it done. The basis is written to a temporary name and renamed.
+mkdir -p "$out"
+if ! (
+    flock 9
+    if [ ! -f "$heldout" ] || [ "$bin" -nt "$heldout" ]; then
+        grep -v -x -F -e dataset-1_walk_normal_001.bvh -e dataset-1_bow_normal_001.bvh -e dataset-1_bye_normal_001.bvh \
+            -e dataset-1_kick_normal_001.bvh -e dataset-1_dance-short_normal_001.bvh -e dataset-1_punch_normal_002.bvh \
+            "$root/data/split/bandai-train.txt" >"$out/bandai-train-heldout.txt"
+        "$bin" train --list "$out/bandai-train-heldout.txt" --data "$bandai_data" --rate 30 --out "$heldout.part" \
+            >"$out/train-heldout.log" 2>&1 && mv "$heldout.part" "$heldout"
+    fi
+) 9>"$out/.heldout.lock"; then
+    echo "dev-loop: training $heldout failed (see $out/train-heldout.log)" >&2
+    exit 1
 fi
 
 tag="$1"; seqs="$2"; shift 2
