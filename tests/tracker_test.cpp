@@ -411,6 +411,7 @@ TEST(TrackerReseed, OneSolvePullsABodyPutOffTheTruthBack)
         Scene scene;
         makeScene(truth, host::FramingOptions(), scene);
         configure(scene, config);
+        if (::testing::Test::HasFailure()) return host::Evaluation();
         host::PoseOffset offset;
         offset.rotationRad = 10 * M_PI / 180;
         return trackRendered(scene, truth, host::RenderOptions(), {}, [&](int f) {

@@ -8,7 +8,6 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -26,28 +25,6 @@ namespace eigentrack::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::vector<std::string> splitList(const std::string &list)
-{
-    std::vector<std::string> items;
-    std::stringstream in(list);
-    std::string item;
-    while (std::getline(in, item, ','))
-        if (!item.empty()) items.push_back(item);
-    return items;
-}
-
-std::vector<double> numberList(const std::string &option, const std::string &list)
-{
-    std::vector<double> values;
-    for (const auto &item : splitList(list)) {
-        char *end = nullptr;
-        const double value = std::strtod(item.c_str(), &end);
-        if (*end != '\0' || !(value >= 0)) throw std::runtime_error("--" + option + " expects numbers, got '" + list + "'");
-        values.push_back(value);
-    }
-    return values;
-}
 
 double mmPerUnit(const host::CommandLine &cl, const Skeleton &skeleton, std::string &source)
 {
@@ -77,7 +54,7 @@ host::BenchmarkMethod temporalVariant(const std::string &variant)
     method.kind = host::BenchmarkMethod::Kind::Core;
     method.options.method = CompletionMethod::Temporal;
     method.target = host::BenchmarkMethod::Target::Temporal;
-    for (const auto &item : splitList(colon == std::string::npos ? "" : variant.substr(colon + 1))) {
+    for (const auto &item : host::splitList(colon == std::string::npos ? "" : variant.substr(colon + 1))) {
         const auto [key, value] = host::nameNumber("--variant " + variant, item);
         const Status set = applyCompletionSetting(method.options, key.c_str(), value);
         if (!set) throw std::runtime_error("--variant " + variant + ": " + set.message());
@@ -109,11 +86,11 @@ int run(const host::CommandLine &cl)
 
     host::BenchmarkOptions options;
     options.masks.clear();
-    for (const auto &name : splitList(cl.get("masks"))) options.masks.push_back(host::bodyMaskByName(name));
-    options.gapSeconds = numberList("gaps", cl.get("gaps"));
+    for (const auto &name : host::splitList(cl.get("masks"))) options.masks.push_back(host::bodyMaskByName(name));
+    options.gapSeconds = host::numberList("gaps", cl.get("gaps"));
     options.visibleSeconds = cl.getDouble("visible");
-    options.methods = host::defaultBenchmarkMethods(numberList("shrinkage", cl.get("shrinkage")));
-    for (double r : numberList("mean-reversion", cl.get("mean-reversion"))) {
+    options.methods = host::defaultBenchmarkMethods(host::numberList("shrinkage", cl.get("shrinkage")));
+    for (double r : host::numberList("mean-reversion", cl.get("mean-reversion"))) {
         host::BenchmarkMethod method;
         method.label = "temporal r=" + std::to_string(r).substr(0, 5);
         method.kind = host::BenchmarkMethod::Kind::Core;

@@ -234,16 +234,11 @@ int run(const host::CommandLine &cl)
     host::PoseOffset offset;
     if (cl.has("one-step-offset")) {
         const std::string spec = cl.get("one-step-offset");
-        char *end = nullptr;
-        const double deg = std::strtod(spec.c_str(), &end);
-        bool parsed = end != spec.c_str();
-        double mm = 0;
-        if (parsed && *end == ',') {
-            const char *mmText = end + 1;
-            mm = std::strtod(mmText, &end);
-            parsed = end != mmText;
-        }
-        if (!parsed || *end != '\0' || !(deg >= 0 && deg <= 180) || !(mm >= 0 && mm <= 1e4))
+        const std::vector<double> values = host::numberList("one-step-offset", spec);
+        const double deg = values.empty() ? -1 : values[0], mm = values.size() > 1 ? values[1] : 0;
+        // An empty item (",5", "10,") is refused, not skipped: which number is which counts.
+        const auto items = static_cast<std::size_t>(std::count(spec.begin(), spec.end(), ',')) + 1;
+        if (values.size() != items || items > 2 || deg > 180 || mm > 1e4)
             throw std::runtime_error("--one-step-offset: '" + spec +
                                      "' is not DEG[,MM] with 0 <= DEG <= 180 and 0 <= MM <= 10000");
         offset.rotationRad = deg * M_PI / 180;

@@ -19,6 +19,28 @@ std::pair<std::string, double> nameNumber(const std::string &context, const std:
     return {name, number};
 }
 
+std::vector<std::string> splitList(const std::string &list)
+{
+    std::vector<std::string> items;
+    std::stringstream in(list);
+    std::string item;
+    while (std::getline(in, item, ','))
+        if (!item.empty()) items.push_back(item);
+    return items;
+}
+
+std::vector<double> numberList(const std::string &option, const std::string &list)
+{
+    std::vector<double> values;
+    for (const auto &item : splitList(list)) {
+        char *end = nullptr;
+        const double value = std::strtod(item.c_str(), &end);
+        if (*end != '\0' || !(value >= 0)) throw std::runtime_error("--" + option + " expects numbers, got '" + list + "'");
+        values.push_back(value);
+    }
+    return values;
+}
+
 CommandLine::CommandLine(std::string command, std::string summary)
     : command_(std::move(command)), summary_(std::move(summary))
 {

@@ -14,6 +14,13 @@ namespace eigentrack::host {
 // NAME=NUMBER" otherwise.
 std::pair<std::string, double> nameNumber(const std::string &context, const std::string &text);
 
+// The non-empty items of a comma-separated list.
+std::vector<std::string> splitList(const std::string &list);
+// A comma-separated list of numbers ≥ 0 (as --gaps and --one-step-offset
+// take them); throws std::runtime_error "--<option> expects numbers, got
+// '<list>'" otherwise.
+std::vector<double> numberList(const std::string &option, const std::string &list);
+
 class CommandLine {
 public:
     CommandLine(std::string command, std::string summary);
