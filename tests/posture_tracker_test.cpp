@@ -81,6 +81,13 @@ protected:
 
 test::RenderedClip *PostureTrackerTest::clip_ = nullptr;
 
+// The panel arrives at frame 28 of the 40 and stays for 10. By then the
+// walker has moved off the ground they stood on at the start, so the
+// background behind their legs is known: the cover test tells a cover from
+// a misplaced body by the foreground under the mismatching points, and
+// where the background was never seen (the first frames) it cannot.
+constexpr int kCoverFrom = 28;
+
 // A checkerboard panel in front of the whole person in frame i (their
 // joints' image box, padded): every point of the body is covered by
 // something that is not the body, and the rest of the image is unchanged.
@@ -107,10 +114,10 @@ TEST_F(PostureTrackerTest, EverySegmentCoveredGivesAFiniteCompletedPose)
     auto loop = makeLoop(true);
     ASSERT_TRUE(loop->posture.initialize(clip_->frame(0), clip_->truth(0)));
     PostureFrame out;
-    for (int i = 1; i < 10; ++i) ASSERT_TRUE(loop->posture.track(clip_->frame(i), out));
+    for (int i = 1; i < kCoverFrom; ++i) ASSERT_TRUE(loop->posture.track(clip_->frame(i), out));
     int maxCompleted = 0;
     Completion most;  // the completion of the frame that completed most joints
-    for (int i = 10; i < 20; ++i) {
+    for (int i = kCoverFrom; i < kCoverFrom + 10; ++i) {
         const std::vector<std::uint8_t> frame = covered(*clip_, i);
         ASSERT_TRUE(loop->posture.track(ImageView<const std::uint8_t>(frame.data(), clip_->camera.width,
                                                                       clip_->camera.height),
@@ -126,11 +133,14 @@ TEST_F(PostureTrackerTest, EverySegmentCoveredGivesAFiniteCompletedPose)
         }
     }
     // Covered segments are judged hidden and the joints of a part hidden as
-    // a whole are completed, with a posterior variance. Measured: 2 of the
-    // 22 posture joints at most (the ends of limbs; the torso is dragged
-    // onto the panel and keeps agreeing with its texture there, so the
-    // chains above stay observed: docs/tracker.md, "Known problems").
-    EXPECT_GE(maxCompleted, 2);
+    // a whole are completed, with a posterior variance. Measured (session
+    // 19): 7 of the 22 posture joints from the second covered frame on (a
+    // leg and the ends of the arms; the torso's background was never seen,
+    // so its mismatches cannot be told from a misplaced body and the chains
+    // above stay observed: docs/tracker.md, "Known problems"). Before the
+    // cover came this late, and before small capsules took their parent's
+    // verdict, it was 2.
+    EXPECT_GE(maxCompleted, 5);
     EXPECT_GT(most.hidden, 0);
     EXPECT_GT(most.variance, 0.0);
 }
@@ -140,12 +150,12 @@ TEST_F(PostureTrackerTest, WithoutABasisHiddenJointsKeepTheirLastValue)
     auto loop = makeLoop(false);
     ASSERT_TRUE(loop->posture.initialize(clip_->frame(0), clip_->truth(0)));
     PostureFrame out;
-    for (int i = 1; i < 10; ++i) ASSERT_TRUE(loop->posture.track(clip_->frame(i), out));
+    for (int i = 1; i < kCoverFrom; ++i) ASSERT_TRUE(loop->posture.track(clip_->frame(i), out));
     Pose before;
     int hiddenFrames = 0;
     bool wasHidden = false;
     const int knee = clip_->motion.skeleton.find("LeftKnee");
-    for (int i = 10; i < 20; ++i) {
+    for (int i = kCoverFrom; i < kCoverFrom + 10; ++i) {
         const std::vector<std::uint8_t> frame = covered(*clip_, i);
         before = loop->posture.pose();
         ASSERT_TRUE(loop->posture.track(ImageView<const std::uint8_t>(frame.data(), clip_->camera.width,
@@ -260,12 +270,12 @@ TEST_F(PostureTrackerTest, APriorWithoutCompletionHoldsHiddenJointsAndStillPulls
     EXPECT_EQ(heldLoop->posture.prior().weight, weight);
     ASSERT_TRUE(heldLoop->posture.initialize(clip_->frame(0), clip_->truth(0)));
     PostureFrame out;
-    for (int i = 1; i < 10; ++i) ASSERT_TRUE(heldLoop->posture.track(clip_->frame(i), out));
+    for (int i = 1; i < kCoverFrom; ++i) ASSERT_TRUE(heldLoop->posture.track(clip_->frame(i), out));
     // Every joint hidden in two frames in a row is not moved by the second.
     const int joints = clip_->motion.skeleton.jointCount();
     int held = 0;
     bool wasHidden[kMaxJoints] = {};
-    for (int i = 10; i < 20; ++i) {
+    for (int i = kCoverFrom; i < kCoverFrom + 10; ++i) {
         const std::vector<std::uint8_t> frame = covered(*clip_, i);
         const Pose before = heldLoop->posture.pose();
         ASSERT_TRUE(heldLoop->posture.track(ImageView<const std::uint8_t>(frame.data(), clip_->camera.width,

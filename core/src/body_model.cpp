@@ -93,6 +93,21 @@ bool BodyModel::sidePoints(int i, int k, int n, Eigen::Vector3d &centre, Eigen::
     return true;
 }
 
+bool BodyModel::capTip(int i, int end, Eigen::Vector3d &centre, Eigen::Vector3d &tip) const
+{
+    const CapsuleGeometry &g = inCamera_[i];
+    const Eigen::Vector3d axis = g.b - g.a;
+    const double length = axis.norm();
+    const Eigen::Vector3d d = length > 1e-9 ? Eigen::Vector3d(axis / length) : Eigen::Vector3d::UnitY();
+    centre = end ? g.b : g.a;
+    const Eigen::Vector3d out = end ? d : Eigen::Vector3d(-d);
+    const Eigen::Vector3d view = centre.normalized();
+    const Eigen::Vector3d w = out - out.dot(view) * view;
+    if (w.norm() < 0.3) return false;
+    tip = centre + g.radius * w.normalized();
+    return true;
+}
+
 void BodyModel::stadium(int i, Eigen::Vector2d &a, Eigen::Vector2d &b, double &radiusPx) const
 {
     a = stadiumA_[i];

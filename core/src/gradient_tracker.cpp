@@ -83,6 +83,7 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
         return Status::error(ERANGE, "tracker reacquirePeriod = %d outside 0..1000 (0: off)", config.reacquirePeriod);
     ET_TRY(checkRange("reacquireOverlap", config.reacquireOverlap, 0.0, 1.0));
     ET_TRY(checkRange("temporalTrustSigmas", config.temporalTrustSigmas, 0.0, 100.0));
+    ET_TRY(checkRange("attractionTipWeight", config.attractionTipWeight, 0.0, 100.0));
     if (!(config.reacquireGain > 0.0f && config.reacquireGain <= 1.0f))
         return Status::error(ERANGE, "tracker reacquireGain = %g outside (0, 1]",
                              static_cast<double>(config.reacquireGain));
@@ -133,6 +134,16 @@ Status GradientTracker::configure(const Skeleton &skeleton, const BodyShape &sha
         if (parent >= 0) leaves[parent] += leaves[j];
     }
     for (int j = 0; j < kMaxJoints; ++j) trunk_[j] = j < skeleton_.jointCount() && leaves[j] >= 3;
+    for (int c = 0; c < shape_.count; ++c) {
+        parentCapsule_[c] = -1;
+        for (int j = skeleton_.joint(shape_.capsules[c].joint).parent; j >= 0 && parentCapsule_[c] < 0;
+             j = skeleton_.joint(j).parent)
+            for (int q = 0; q < shape_.count; ++q)
+                if (shape_.capsules[q].joint == j) {
+                    parentCapsule_[c] = q;
+                    break;
+                }
+    }
     bodyHeight_ = estimateBodyHeight(skeleton_);
     ET_TRY(generateSurfaceSamples(shape_, config_.sampleSpacing * bodyHeight_, samples_, kMaxSurfaceSamples,
                                   sampleCount_));
@@ -574,11 +585,7 @@ int GradientTracker::buildContourRows(int level)
     contourCount_ = 0;
     if (!config_.useSilhouette) return 0;
     for (int ci = 0; ci < body_.capsuleCount(); ++ci) {
-        const CapsuleGeometry &g = body_.capsule(ci);
         if (!body_.bounds(ci).inFront || !capsuleObserved_[ci]) continue;
-        const Eigen::Vector3d axis = g.b - g.a;
-        const double length = axis.norm();
-        const Eigen::Vector3d d = length > 1e-9 ? Eigen::Vector3d(axis / length) : Eigen::Vector3d::UnitY();
         for (int k = 0; k < config_.contourPerCapsule; ++k) {
             Eigen::Vector3d m, left, right;
             if (!body_.sidePoints(ci, k, config_.contourPerCapsule, m, left, right)) continue;
@@ -589,12 +596,8 @@ int GradientTracker::buildContourRows(int level)
         // along the axis, seen from the camera. They measure length, and so
         // depth, which the sides cannot.
         for (int end = 0; end < 2; ++end) {
-            const Eigen::Vector3d centre = end ? g.b : g.a;
-            const Eigen::Vector3d out = end ? d : Eigen::Vector3d(-d);
-            const Eigen::Vector3d view = centre.normalized();
-            const Eigen::Vector3d w = out - out.dot(view) * view;
-            if (w.norm() < 0.3) continue;  // the axis points at the camera: no tip
-            addContourPoint(level, ci, centre + g.radius * w.normalized(), centre);
+            Eigen::Vector3d centre, tip;
+            if (body_.capTip(ci, end, centre, tip)) addContourPoint(level, ci, tip, centre);
         }
     }
     float *absResidual = scratch_;
@@ -620,32 +623,43 @@ int GradientTracker::buildAttractionRows(int level)
         int capsule;
         float sum;
         int count;
+        float weight;
     };
     Candidate candidates[kMaxContourPoints];
     int count = 0;
     const float s = 1.0f / (1 << level);
+    // A silhouette point pulls outward along the image normal from `centre`
+    // to it. Hidden points too: a limb the model tucked behind another part
+    // is exactly the one that must reach the foreground it left.
+    const auto addCandidate = [&](int capsule, const Eigen::Vector3d &centre, const Eigen::Vector3d &pc, float weight) {
+        Eigen::Vector2d um, u0;
+        if (count >= kMaxContourPoints || !camera_.project(centre, um) || !camera_.project(pc, u0) ||
+            (u0 - um).norm() < 1e-6)
+            return;
+        Candidate &c = candidates[count++];
+        c.pc = pc;
+        c.u = Eigen::Vector2f(Pyramid::toLevel(static_cast<float>(u0.x()), level),
+                              Pyramid::toLevel(static_cast<float>(u0.y()), level));
+        c.n = (u0 - um).normalized().cast<float>();
+        c.capsule = capsule;
+        c.sum = 0;
+        c.count = 0;
+        c.weight = weight;
+    };
     for (int ci = 0; ci < body_.capsuleCount() && count < kMaxContourPoints; ++ci) {
         if (!body_.bounds(ci).inFront || !capsuleObserved_[ci]) continue;
-        for (int k = 0; k < config_.contourPerCapsule && count < kMaxContourPoints - 1; ++k) {
-            Eigen::Vector3d m, sides[2];
-            if (!body_.sidePoints(ci, k, config_.contourPerCapsule, m, sides[0], sides[1])) continue;
-            Eigen::Vector2d um;
-            if (!camera_.project(m, um)) continue;
-            for (const Eigen::Vector3d &pc : sides) {
-                Eigen::Vector2d u0;
-                // Hidden points too: a limb the model tucked behind another part is
-                // exactly the one that must reach the foreground it left.
-                if (!camera_.project(pc, u0) || (u0 - um).norm() < 1e-6) continue;
-                Candidate &c = candidates[count++];
-                c.pc = pc;
-                c.u = Eigen::Vector2f(Pyramid::toLevel(static_cast<float>(u0.x()), level),
-                                      Pyramid::toLevel(static_cast<float>(u0.y()), level));
-                c.n = (u0 - um).normalized().cast<float>();
-                c.capsule = ci;
-                c.sum = 0;
-                c.count = 0;
-            }
+        for (int k = 0; k < config_.contourPerCapsule; ++k) {
+            Eigen::Vector3d m, left, right;
+            if (!body_.sidePoints(ci, k, config_.contourPerCapsule, m, left, right)) continue;
+            addCandidate(ci, m, left, 1.0f);
+            addCandidate(ci, m, right, 1.0f);
         }
+        // The tip of the cap towards the child: a forearm or shin that swung
+        // out faster than the prediction leaves foreground beyond its end,
+        // along the axis, which no side point faces.
+        Eigen::Vector3d centre, tip;
+        if (config_.attractionTipWeight > 0 && body_.capTip(ci, 1, centre, tip))
+            addCandidate(ci, centre, tip, config_.attractionTipWeight);
     }
     if (count == 0) return 0;
 
@@ -723,7 +737,8 @@ int GradientTracker::buildAttractionRows(int level)
         // The mean outward distance of the unexplained pixels it is nearest
         // to, weighted by how many there are (relative to a limb's width).
         const float distance = cand.sum / cand.count;
-        const float weight = config_.attractionWeight * scale * scale * std::min(1.0f, cand.count * s * s / 4.0f);
+        const float weight =
+            cand.weight * config_.attractionWeight * scale * scale * std::min(1.0f, cand.count * s * s / 4.0f);
         const Eigen::Matrix<double, 2, 3> Jp = s * camera_.projectionJacobian(cand.pc);
         const Eigen::Vector3d coupling = RcT * (Jp.transpose() * cand.n.cast<double>());
         accumulate(shape_.capsules[cand.capsule].joint, RcT * (cand.pc - camera_.t), coupling, -distance,
@@ -1294,11 +1309,12 @@ void GradientTracker::assessSegments(TrackResult &result)
         if (sampled_[i] && occluded_[i] && !std::isnan(residualX_[i]) &&
             std::fabs(residualX_[i]) <= limit)
             ++covered[features_[i].capsule];
+    bool capsuleJudged[kMaxCapsules] = {};
     for (int c = 0; c < shape_.count; ++c) {
         float share = -1.0f;
+        capsuleJudged[c] = true;
         const bool outOfSight = visibleCount_[c] < config_.minObservedPoints &&
                                 visibleCount_[c] < config_.minVisibleShare * facingCount_[c];
-        // NOLINTNEXTLINE(bugprone-branch-clone): the same verdict as "back in view" below, for another reason.
         if (!config_.detectOcclusion) {
             capsuleObserved_[c] = true;
         } else if (outOfSight) {
@@ -1315,14 +1331,24 @@ void GradientTracker::assessSegments(TrackResult &result)
                 capsuleObserved_[c] = !capsuleObserved_[c];
                 capsuleStreak_[c] = 0;
             }
-        } else if (!capsuleObserved_[c]) {
-            // Back in view with too little remembered texture to compare:
-            // the geometry is all there is.
-            capsuleObserved_[c] = true;
+        } else {
+            capsuleJudged[c] = false;
         }
-        result.capsuleObserved[c] = capsuleObserved_[c];
         result.capsuleCovered[c] = share;
     }
+    // Too few textured points to judge (a hand, a foot, or a part back in
+    // view with too little remembered texture): the verdict of the nearest
+    // capsule above it that was judged. A foot below a covered shin is
+    // behind the same panel far more often than not; with nothing judged
+    // above it, the geometry is all there is.
+    for (int c = 0; c < shape_.count; ++c) {
+        if (capsuleJudged[c]) continue;
+        int p = parentCapsule_[c];
+        while (p >= 0 && !capsuleJudged[p]) p = parentCapsule_[p];
+        capsuleObserved_[c] = p < 0 || capsuleObserved_[p];
+        capsuleStreak_[c] = 0;
+    }
+    for (int c = 0; c < shape_.count; ++c) result.capsuleObserved[c] = capsuleObserved_[c];
     // Joints: a joint's rotation shows through every capsule at or below
     // it, so it is observed while any of them is. Only a part that is gone
     // as a whole (a leg behind a panel, an arm out of the frame) is left to
@@ -1519,8 +1545,10 @@ GradientTracker::Reacquisition GradientTracker::reacquire()
         for (int b = -1; b < blobCount; ++b) {
             if (b < 0 ? k == 0 : !moveTo[b]) continue;
             Pose candidate = solved;
+            // A hidden joint keeps what the completion gave it: the image
+            // this candidate is scored on says nothing about it.
             for (int j = 0; j < skeleton_.jointCount(); ++j)
-                if (layout_.isFree(j)) candidate.rotation[j] = postures[k]->rotation[j];
+                if (layout_.isFree(j) && jointObserved_[j]) candidate.rotation[j] = postures[k]->rotation[j];
             if (b >= 0) {
                 // Feet on the floor first: the placement reads the body's
                 // bottom as where it stands.

@@ -26,6 +26,7 @@ constexpr Setting kSettings[] = {
     {"edge_search_px", &TrackerConfig::edgeSearchPx, nullptr},
     {"attraction_weight", &TrackerConfig::attractionWeight, nullptr},
     {"attraction_range_px", &TrackerConfig::attractionRangePx, nullptr},
+    {"attraction_tip_weight", &TrackerConfig::attractionTipWeight, nullptr},
     {"floor_contact_weight", &TrackerConfig::floorContactWeight, nullptr},
     {"floor_contact_sigma", &TrackerConfig::floorContactSigma, nullptr},
     {"ground_depth_weight", &TrackerConfig::groundDepthWeight, nullptr},

@@ -37,6 +37,12 @@ public:
     bool sidePoints(int i, int k, int n, Eigen::Vector3d &centre, Eigen::Vector3d &left,
                     Eigen::Vector3d &right) const;
 
+    // The tip of capsule i's cap at end b (end = 1, towards the child joint)
+    // or a (end = 0): its centre and the point of the cap farthest along
+    // the axis as seen from the camera. False when the axis points nearly
+    // at the camera, where a cap shows no tip.
+    bool capTip(int i, int end, Eigen::Vector3d &centre, Eigen::Vector3d &tip) const;
+
     // 2D stadium of capsule i (projected end points and the larger projected
     // radius), conservative for rasterising masks.
     void stadium(int i, Eigen::Vector2d &a, Eigen::Vector2d &b, double &radiusPx) const;

@@ -119,8 +119,9 @@ struct TrackerConfig {
     float silhouetteEquivalentGradient = 12.0f;  // grey levels per pixel that one pixel of edge error counts as
     int contourPerCapsule = 10;  // axial positions per capsule (×2 sides)
     float edgeSearchPx = 4.0f;   // search range along the normal at each level
-    float attractionWeight = 0.5f;   // foreground the model leaves unexplained pulls the nearest silhouette
-    float attractionRangePx = 8.0f;  // how far (at each level) unexplained foreground reaches
+    float attractionWeight = 0.5f;     // foreground the model leaves unexplained pulls the nearest silhouette
+    float attractionRangePx = 8.0f;    // how far (at each level) unexplained foreground reaches
+    float attractionTipWeight = 1.0f;  // the distal cap tips' pull, relative to the sides' (0: sides only)
     // Ground contact: the static camera's floor is the plane y = const of
     // the world (the BVH's up axis), at the height of the body's lowest
     // point in the initial pose. The lowest point is held on it and no
@@ -509,6 +510,9 @@ private:
     int facingCount_[kMaxCapsules] = {};   // samples facing the camera, and of those
     int visibleCount_[kMaxCapsules] = {};  // the ones in the image and not behind the body
     int capsuleStreak_[kMaxCapsules] = {};
+    // The capsule each one hangs from (of the nearest ancestor joint that
+    // has one), -1 for none: a capsule too small to judge takes its verdict.
+    int parentCapsule_[kMaxCapsules] = {};
     bool jointObserved_[kMaxJoints] = {};
     bool visible_[kMaxSurfaceSamples] = {};
     float score_[kMaxSurfaceSamples] = {};
