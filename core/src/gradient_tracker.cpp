@@ -624,6 +624,7 @@ int GradientTracker::buildAttractionRows(int level)
         float sum;
         int count;
         float weight;
+        float corridor;  // half-width (level px) of the band along n it draws from; < 0: any
     };
     Candidate candidates[kMaxContourPoints];
     int count = 0;
@@ -631,7 +632,8 @@ int GradientTracker::buildAttractionRows(int level)
     // A silhouette point pulls outward along the image normal from `centre`
     // to it. Hidden points too: a limb the model tucked behind another part
     // is exactly the one that must reach the foreground it left.
-    const auto addCandidate = [&](int capsule, const Eigen::Vector3d &centre, const Eigen::Vector3d &pc, float weight) {
+    const auto addCandidate = [&](int capsule, const Eigen::Vector3d &centre, const Eigen::Vector3d &pc, float weight,
+                                  float corridor) {
         Eigen::Vector2d um, u0;
         if (count >= kMaxContourPoints || !camera_.project(centre, um) || !camera_.project(pc, u0) ||
             (u0 - um).norm() < 1e-6)
@@ -645,21 +647,29 @@ int GradientTracker::buildAttractionRows(int level)
         c.sum = 0;
         c.count = 0;
         c.weight = weight;
+        c.corridor = corridor;
     };
     for (int ci = 0; ci < body_.capsuleCount() && count < kMaxContourPoints; ++ci) {
         if (!body_.bounds(ci).inFront || !capsuleObserved_[ci]) continue;
         for (int k = 0; k < config_.contourPerCapsule; ++k) {
             Eigen::Vector3d m, left, right;
             if (!body_.sidePoints(ci, k, config_.contourPerCapsule, m, left, right)) continue;
-            addCandidate(ci, m, left, 1.0f);
-            addCandidate(ci, m, right, 1.0f);
+            addCandidate(ci, m, left, 1.0f, -1.0f);
+            addCandidate(ci, m, right, 1.0f, -1.0f);
         }
         // The tip of the cap towards the child: a forearm or shin that swung
         // out faster than the prediction leaves foreground beyond its end,
-        // along the axis, which no side point faces.
+        // along the axis, which no side point faces. It draws only from the
+        // limb's own width ahead of it (and a pixel): foreground off to the
+        // side of a hand or foot is more often another part or noise, and
+        // pulling every extremity outwards makes the body bigger, i.e. nearer.
         Eigen::Vector3d centre, tip;
-        if (config_.attractionTipWeight > 0 && body_.capTip(ci, 1, centre, tip))
-            addCandidate(ci, centre, tip, config_.attractionTipWeight);
+        if (config_.attractionTipWeight > 0 && body_.capTip(ci, 1, centre, tip)) {
+            Eigen::Vector2d a, b;
+            double radiusPx;
+            body_.stadium(ci, a, b, radiusPx);
+            addCandidate(ci, centre, tip, config_.attractionTipWeight, static_cast<float>(radiusPx) * s + 1.0f);
+        }
     }
     if (count == 0) return 0;
 
@@ -714,6 +724,9 @@ int GradientTracker::buildAttractionRows(int level)
                         // Only points whose outward normal faces the pixel.
                         const float along = dx * candidates[c].n.x() + dy * candidates[c].n.y();
                         if (along <= 0) continue;
+                        if (candidates[c].corridor >= 0 &&
+                            std::fabs(dx * candidates[c].n.y() - dy * candidates[c].n.x()) > candidates[c].corridor)
+                            continue;
                         const float distance = std::sqrt(dx * dx + dy * dy);
                         if (distance < bestDistance || (distance == bestDistance && best >= 0 && c < best)) {
                             bestDistance = distance;
