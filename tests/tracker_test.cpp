@@ -296,6 +296,78 @@ void checkRecovery(std::uint32_t seed, double toleranceDeg)
     }
 }
 
+// A right arm that swung down 50° from towards the camera to hanging in the
+// image plane between two frames, further than the brightness rows reach:
+// its image grows along its own axis, so the unexplained foreground lies
+// beyond the hand, where only the cap tip faces it. The second frame is
+// tracked six times (each pass starts where the last one ended: a body
+// that had escaped for a few frames). Returns the right wrist's image
+// distance from the truth (px) with the tips' pull at `tipWeight`.
+double wristErrorAfterASwing(float tipWeight)
+{
+    Scene scene;
+    Pose after;
+    makeStillScene(scene, after);
+    TrackerConfig config;
+    config.useMotionPrior = false;
+    config.attractionTipWeight = tipWeight;
+    configure(scene, config);
+    const int shoulder = scene.skeleton.find("RightShoulder"), wrist = scene.skeleton.find("RightWrist");
+    EXPECT_GE(shoulder, 0);
+    EXPECT_GE(wrist, 0);
+    if (shoulder < 0 || wrist < 0) return NAN;
+    WorldPose world;
+    forwardKinematics(scene.skeleton, after, world);
+    const Eigen::Vector3d across = scene.camera.R.transpose() * Eigen::Vector3d::UnitX();
+    Pose before = after;
+    before.rotation[shoulder] =
+        (before.rotation[shoulder] * expRotation(50.0 * kDeg * (world.joint[shoulder].R.transpose() * across)))
+            .normalized();
+    const host::Renderer renderer(scene.skeleton, scene.shape, scene.camera, host::RenderOptions());
+    std::vector<std::uint8_t> first, second;
+    renderer.render(before, 0, first);
+    renderer.render(after, 1, second);
+    EXPECT_TRUE(scene.tracker->initialize(view(first), before));
+    for (int pass = 0; pass < 6; ++pass) {
+        TrackResult result;
+        EXPECT_TRUE(scene.tracker->track(view(second), result));
+    }
+    const auto wristPx = [&](const Pose &pose) {
+        WorldPose w;
+        forwardKinematics(scene.skeleton, pose, w);
+        Eigen::Vector2d uv;
+        scene.camera.project(scene.camera.toCamera(w.joint[wrist].t), uv);
+        return uv;
+    };
+    const double moved = (wristPx(after) - wristPx(before)).norm();
+    const double error = (wristPx(scene.tracker->pose()) - wristPx(after)).norm();
+    std::printf("tip weight %.1f: the wrist moved %.1f px, tracked %.1f px off\n", tipWeight, moved, error);
+    return error;
+}
+
+// Measured: the wrist moved 15.2 px; 19.8 px off with the sides alone,
+// 11.9 px with the tips.
+TEST(TrackerAttraction, TheCapTipPullsAnArmThatSwungDownAlongItsAxis)
+{
+    const double sidesOnly = wristErrorAfterASwing(0.0f), withTips = wristErrorAfterASwing(1.0f);
+    EXPECT_LT(withTips, 0.75 * sidesOnly);
+}
+
+TEST(TrackerAttraction, ATipWeightOutOfRangeIsRefused)
+{
+    Scene scene;
+    Pose pose;
+    makeStillScene(scene, pose);
+    for (const float weight : {-0.5f, 101.0f, NAN}) {
+        TrackerConfig config;
+        config.attractionTipWeight = weight;
+        const Status status = scene.tracker->configure(scene.skeleton, scene.shape, scene.layout, scene.camera, config,
+                                                       nullptr);
+        EXPECT_FALSE(status.isOk()) << weight;
+        EXPECT_NE(std::string(status.message()).find("attractionTipWeight"), std::string::npos) << status.message();
+    }
+}
+
 class SingleFrameRecovery : public ::testing::TestWithParam<std::uint32_t> {};
 
 TEST_P(SingleFrameRecovery, DISABLED_RecoversThreeSmallLimbRotationsWithinHalfADegree)
